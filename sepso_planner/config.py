@@ -1,0 +1,93 @@
+"""Planner configuration: swarm sizes, PI/AT settings, penalty, device.
+
+Units: the paper states α = 30 and δ = 10 in centimetres on its 366 cm map.
+Fitness is a length (path length + α·Q^β with Q a count), so expressing the
+map in metres divides every fitness by 100; with α = 0.30 m and δ = 0.10 m the
+same map in metres makes exactly the same comparisons and truncation
+decisions as the paper's centimetre version.  ``pi_interval`` and the
+velocity limits are fractions of the search range, so they need no scaling.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, replace
+
+import torch
+
+DEVICES = ("auto", "cpu", "cuda")
+
+
+@dataclass(frozen=True)
+class PlannerConfig:
+    """Everything that shapes a plan except the scene and the hyper-parameters."""
+
+    groups: int = 8  # G
+    particles: int = 170  # N per group
+    waypoints: int = 8  # W free waypoints between start and goal
+    max_iterations: int | None = None  # None: 50 with AT, 30 without (the paper's)
+    gamma: float = 0.25  # PI: fraction of each group seeded around the prior path
+    pi_interval: float = 0.5  # PI: seed half-width, fraction of range / (W + 1)
+    truncation_window: int = 20  # AT: TW
+    delta: float = 0.10  # AT: std threshold on the best fitness, metres
+    min_iterations: int = 5  # AT never stops before this many (0.2·TW + 1 as in the authors' code)
+    alpha: float = 0.30  # penalty weight, metres
+    beta: float = 4.0  # penalty exponent
+    use_pi: bool = True
+    use_at: bool = True
+    device: str = "auto"
+    seed: int = 0
+    compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
+    edge_capacity: int | None = None  # padded obstacle edges; None: power of two >= scene
+
+    def __post_init__(self):
+        for name in ("groups", "particles", "waypoints", "truncation_window", "min_iterations"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"{name} must be a positive integer, got {value!r}")
+        if self.max_iterations is not None and (not isinstance(self.max_iterations, int) or self.max_iterations < 1):
+            raise ValueError(f"max_iterations must be a positive integer or None, got {self.max_iterations!r}")
+        if self.edge_capacity is not None and (not isinstance(self.edge_capacity, int) or self.edge_capacity < 1):
+            raise ValueError(f"edge_capacity must be a positive integer or None, got {self.edge_capacity!r}")
+        _check_range("gamma", self.gamma, 0.0, 1.0)
+        _check_range("pi_interval", self.pi_interval, 0.0, 10.0)
+        _check_range("delta", self.delta, 0.0, math.inf)
+        _check_range("alpha", self.alpha, 0.0, math.inf)
+        _check_range("beta", self.beta, 0.0, 16.0)
+        if self.device not in DEVICES and not self.device.startswith("cuda:"):
+            raise ValueError(f"device must be one of {DEVICES} or 'cuda:N', got {self.device!r}")
+        if self.device.startswith("cuda") and not torch.cuda.is_available():
+            raise ValueError(f"device {self.device!r} requested but CUDA is not available")
+
+    @property
+    def iteration_budget(self) -> int:
+        """The maximum iterations per plan (T in the inertia schedule)."""
+        if self.max_iterations is not None:
+            return self.max_iterations
+        return 50 if self.use_at else 30
+
+    @property
+    def dims(self) -> int:
+        """D = 2·W: the particle dimension (x block, then y block, as in the paper)."""
+        return 2 * self.waypoints
+
+    def torch_device(self) -> torch.device:
+        """The device ``auto`` resolves to: CUDA when present, else CPU."""
+        if self.device == "auto":
+            return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+        return torch.device(self.device)
+
+    def with_changes(self, **changes) -> "PlannerConfig":
+        """A validated copy with some fields changed."""
+        return replace(self, **changes)
+
+    def as_dict(self) -> dict:
+        return asdict(self)
+
+
+def _check_range(name: str, value, lo: float, hi: float) -> None:
+    """Raise ``ValueError`` unless ``value`` is a finite number in ``[lo, hi]``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} must be in [{lo}, {hi}], got {value!r}")

@@ -1,0 +1,111 @@
+"""Batched path/polygon geometry: path length and the exact contact count.
+
+Paths are evaluated in "lane" layout: coordinates ``px, py`` shaped ``(P, B)``
+for ``B`` paths of ``P`` points (start and goal included), so the path axis is
+innermost and every test below is one full-width SIMD lane on CPU (or one
+coalesced thread on CUDA) once ``torch.compile`` fuses it.  Obstacles come as
+one flat list of ``E`` directed edges ``c -> d`` of counter-clockwise polygons,
+padded with zero-length edges that ``edge_valid`` masks out
+(:class:`sepso_planner.scene.SceneTensors`).
+"""
+
+from __future__ import annotations
+
+import torch
+
+# Distances closer than this (metres) count as touching, so float round-off
+# on a path exactly through a vertex or along an edge still counts as contact.
+CONTACT_TOLERANCE = 1e-5
+
+
+def path_length_lanes(px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
+    """Polyline length of each path: ``(P, B) -> (B,)``."""
+    dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]  # (S, B)
+    return (dx * dx + dy * dy).sqrt().sum(0)
+
+
+def contact_count_lanes(
+    px: torch.Tensor,
+    py: torch.Tensor,
+    edge_c: torch.Tensor,
+    edge_d: torch.Tensor,
+    edge_valid: torch.Tensor,
+    radius: float,
+) -> torch.Tensor:
+    """Count the collisions of each path with the obstacles inflated by ``radius``.
+
+    This is the one exact collision check of the package: a path is
+    collision-free if and only if its count is 0.  The count is the number of
+    (path segment, obstacle edge) pairs that properly cross or come within
+    ``radius`` of each other (touching included), plus, for every path point,
+    the number of polygons containing it, which catches a segment lying
+    wholly inside an obstacle.  For ``radius == 0`` and paths in general
+    position it equals the paper's crossing count Q.
+
+    Two segments are within ``r`` iff they properly cross or an endpoint of
+    one is within ``r`` of the other; an endpoint-to-endpoint distance is
+    tested once, as a path point against the edge that starts at the vertex.
+
+    Args:
+        px, py: ``(P, B)`` path coordinates, lane layout.
+        edge_c, edge_d: ``(E, 2)`` edge start and end vertices.
+        edge_valid: ``(E,)`` bool, True for real edges.
+        radius: robot radius (clearance), same unit as the coordinates.
+    Returns:
+        ``(B,)`` float tensor of counts.
+    """
+    reach2 = (radius + CONTACT_TOLERANCE) ** 2
+    px, py = px[:, None, :], py[:, None, :]  # (P, 1, B)
+    cx, cy = edge_c[None, :, 0, None], edge_c[None, :, 1, None]  # (1, E, 1)
+    dx, dy = edge_d[None, :, 0, None], edge_d[None, :, 1, None]
+    ex, ey = dx - cx, dy - cy  # (1, E, 1) edge vectors
+    ee = ex * ex + ey * ey
+    ax, ay = px[:-1], py[:-1]  # (S, 1, B) segment starts
+    ux, uy = px[1:] - ax, py[1:] - ay  # (S, 1, B) segment vectors
+    uu = ux * ux + uy * uy
+
+    # Proper crossings: each edge's ends strictly on opposite sides of the
+    # segment's line, and the segment's ends strictly on opposite sides of the edge's.
+    acx, acy = cx - ax, cy - ay  # (S, E, B)
+    s_c = ux * acy - uy * acx
+    s_d = ux * (dy - ay) - uy * (dx - ax)
+    pcx, pcy = px - cx, py - cy  # (P, E, B)
+    t_p = ex * pcy - ey * pcx
+    proper = (s_c * s_d < 0) & (t_p[:-1] * t_p[1:] < 0)  # (S, E, B)
+
+    # Edge start vertex within reach of the segment's interior (a zero-length
+    # segment has none; its point is tested as a path point below).
+    dot_c = ux * acx + uy * acy
+    near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)  # (S, E, B)
+    # Path point within reach of the edge (interior or its start vertex).
+    # Kept as float: inductor vectorises a float buffer far better than a bool one.
+    dot_p = ex * pcx + ey * pcy
+    near_p = (
+        ((t_p * t_p <= reach2 * ee) & (dot_p >= 0) & (dot_p <= ee)) | (pcx * pcx + pcy * pcy <= reach2)
+    ).to(px.dtype)  # (P, E, B)
+    hit = torch.maximum((proper | near_c).to(px.dtype), torch.maximum(near_p[:-1], near_p[1:]))
+    pair_hits = (hit * edge_valid.to(px.dtype)[None, :, None]).sum(dim=(0, 1))  # (B,)
+
+    # Winding number around counter-clockwise polygons (ray towards +x); the
+    # sum over all edges counts, per point, the polygons that contain it.
+    up = ((cy <= py) & (dy > py) & (t_p > 0)).to(px.dtype)  # (P, E, B)
+    down = ((dy <= py) & (cy > py) & (t_p < 0)).to(px.dtype)
+    return pair_hits + (up - down).sum(dim=(0, 1))
+
+
+def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``(B, P, 2)`` paths to contiguous lane coordinates ``(P, B)`` each."""
+    return points[..., 0].T.contiguous(), points[..., 1].T.contiguous()
+
+
+def contact_count(points: torch.Tensor, scene_tensors, radius: float) -> torch.Tensor:
+    """:func:`contact_count_lanes` for paths ``(B, P, 2)`` and a ``SceneTensors``."""
+    px, py = to_lanes(points)
+    t = scene_tensors
+    return contact_count_lanes(px, py, t.edge_c, t.edge_d, t.edge_valid, radius)
+
+
+def points_in_collision(points: torch.Tensor, scene_tensors, radius: float) -> torch.Tensor:
+    """True for each point ``(K, 2)`` inside or within ``radius`` of an obstacle."""
+    single = points[:, None, :].expand(-1, 2, -1)  # (K, 2, 2) zero-length paths
+    return contact_count(single, scene_tensors, radius) > 0

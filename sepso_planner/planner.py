@@ -1,0 +1,197 @@
+"""SEPSO path planner: DTPSO on the path problem with priori initialisation and auto truncation.
+
+``Planner.plan(scene, start, goal)`` answers one frame.  Between calls it keeps
+the previous best path for PI (a fraction γ of every group is seeded around
+it; the first call, or one after ``reset()``, seeds around the straight line).
+AT stops a plan once the best fitness has varied by less than δ (standard
+deviation over the last TW iterations) and the best path is collision-free.
+Whatever stops it, the answer is the best collision-free path seen, if any.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections import deque
+from typing import Callable, NamedTuple
+
+import numpy as np
+import torch
+
+from . import swarm
+from .config import PlannerConfig
+from .geometry import points_in_collision
+from .hyperparams import HyperParams
+from .path_problem import PathTensors, evaluate
+from .scene import Scene, edge_capacity_for
+from .status import PlanResult, PlanStatus
+
+
+class FreeBest(NamedTuple):
+    """The best collision-free particle seen during one plan."""
+
+    x: torch.Tensor  # (D,)
+    f: torch.Tensor  # ()
+
+
+def fold_free_best(best: FreeBest, x: torch.Tensor, fitness: torch.Tensor, q: torch.Tensor) -> FreeBest:
+    """Keep the better of ``best`` and the fittest particle of ``x`` ``(D, G, N)`` with no contact."""
+    d = x.shape[0]
+    masked = torch.where(q == 0, fitness, torch.full_like(fitness, math.inf)).reshape(-1)  # (B,)
+    idx = masked.argmin().view(1)
+    f = masked.index_select(0, idx).view(())
+    candidate = x.reshape(d, -1).index_select(1, idx).view(d)
+    return FreeBest(torch.where(f < best.f, candidate, best.x), torch.minimum(f, best.f))
+
+
+def tensor_iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius):
+    """One DTPSO iteration (Algorithm 1): evaluate, update bests, move every particle."""
+    fitness, q = evaluate(state.x, problem, alpha, beta, radius)
+    state = swarm.update_bests(state, fitness)
+    best = fold_free_best(best, state.x, fitness, q)
+    state = swarm.move(state, params, w, r, lower, upper)
+    return state, best
+
+
+class Planner:
+    """Stateful planner for a stream of frames (one scene, start and goal per call)."""
+
+    def __init__(self, config: PlannerConfig, hyper: HyperParams, iteration: Callable | None = None):
+        if hyper.groups != config.groups:
+            raise ValueError(
+                f"hyper-parameters have {hyper.groups} groups but the planner is configured for {config.groups}"
+            )
+        self.config = config
+        self.hyper = hyper
+        self.device = config.torch_device()
+        self.dtype = torch.float32
+        self._generator = torch.Generator(device=self.device)
+        self._generator.manual_seed(config.seed)
+        step = iteration or tensor_iteration
+        if config.compile and iteration is None:
+            step = torch.compile(step, dynamic=False, fullgraph=True)
+        self._iteration = step
+        self._capacity = config.edge_capacity or 0
+        self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
+
+    def reset(self) -> None:
+        """Forget the previous path: the next plan seeds PI around the straight line."""
+        self._prior = None
+
+    def warmup(self, scene: Scene) -> float:
+        """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds."""
+        t0 = time.perf_counter()
+        b = scene.bounds
+        self.plan(scene, (b.xmin, b.ymin), (b.xmax, b.ymax))
+        self.reset()
+        return time.perf_counter() - t0
+
+    def plan(self, scene: Scene, start, goal) -> PlanResult:
+        """Plan from ``start`` to ``goal`` (metres) through ``scene``."""
+        t0 = time.perf_counter()
+        start = np.asarray(start, dtype=np.float64).reshape(2)
+        goal = np.asarray(goal, dtype=np.float64).reshape(2)
+        problem = self._problem_tensors(scene, start, goal)
+        rejection = self._check_request(scene, problem, start, goal)
+        if rejection is not None:
+            return PlanResult(rejection[0], message=rejection[1], elapsed_s=time.perf_counter() - t0)
+        lower, upper = self._search_box(scene)
+        params = swarm.group_params(self.hyper, lower, upper)
+        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
+        best = FreeBest(state.x[:, 0, 0], torch.tensor(math.inf, dtype=self.dtype, device=self.device))
+        state, best, iterations, truncated = self._run(state, best, problem, params, lower, upper, scene.robot_radius)
+        return self._result(state, best, problem, iterations, truncated, t0)
+
+    # -- internals -------------------------------------------------------
+
+    def _problem_tensors(self, scene: Scene, start: np.ndarray, goal: np.ndarray) -> PathTensors:
+        capacity = self.config.edge_capacity or max(self._capacity, edge_capacity_for(scene.num_edges))
+        self._capacity = capacity
+        st = scene.to_tensors(capacity, self.device, self.dtype)
+        as_t = lambda a: torch.as_tensor(np.nan_to_num(a), dtype=self.dtype, device=self.device)  # noqa: E731
+        return PathTensors(as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid)
+
+    def _check_request(self, scene, problem, start, goal):
+        for name, p in (("start", start), ("goal", goal)):
+            if not np.all(np.isfinite(p)):
+                return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is not finite"
+            if not scene.bounds.contains(*p):
+                return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
+        hits = points_in_collision(torch.stack([problem.start, problem.goal]), problem, scene.robot_radius).tolist()
+        if hits[0]:
+            return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
+        if hits[1]:
+            return PlanStatus.GOAL_IN_COLLISION, f"goal {goal.tolist()} is inside or too close to an obstacle"
+        return None
+
+    def _search_box(self, scene: Scene) -> tuple[torch.Tensor, torch.Tensor]:
+        """Lower and upper bounds ``(D,)``: the x block then the y block."""
+        w, b = self.config.waypoints, scene.bounds
+        lower = torch.tensor([b.xmin] * w + [b.ymin] * w, dtype=self.dtype, device=self.device)
+        upper = torch.tensor([b.xmax] * w + [b.ymax] * w, dtype=self.dtype, device=self.device)
+        return lower, upper
+
+    def _uniform(self, *shape) -> torch.Tensor:
+        return torch.rand(shape, generator=self._generator, device=self.device, dtype=self.dtype)
+
+    def _prior_vector(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+        """The PI centre ``(D,)``: the previous best path, else the straight line."""
+        if not self.config.use_pi:
+            return None
+        w = self.config.waypoints
+        prior = self._prior
+        if prior is None:
+            frac = np.arange(1, w + 1)[:, None] / (w + 1)
+            prior = start + frac * (goal - start)  # (W, 2)
+        return np.concatenate([prior[:, 0], prior[:, 1]])
+
+    def _initial_swarm(self, start, goal, lower, upper, params):
+        """Uniform positions, a fraction γ of each group seeded around the PI centre."""
+        cfg = self.config
+        d, g, n = cfg.dims, cfg.groups, cfg.particles
+        span = (upper - lower)[:, None, None]  # (D, 1, 1)
+        x = lower[:, None, None] + span * self._uniform(d, g, n)  # (D, G, N)
+        v = (2 * self._uniform(d, g, n) - 1) * params.v_max * 0.5  # (D, G, N)
+        centre = self._prior_vector(start, goal)
+        seeded = int(round(cfg.gamma * n))
+        if centre is not None and seeded > 0:
+            c = torch.as_tensor(centre, dtype=self.dtype, device=self.device)[:, None, None]
+            half = cfg.pi_interval * span / (cfg.waypoints + 1)
+            around = c + half * (2 * self._uniform(d, g, seeded) - 1)  # (D, G, seeded)
+            x = torch.cat([around, x[:, :, seeded:]], dim=2)
+            x = torch.maximum(torch.minimum(x, upper[:, None, None]), lower[:, None, None])
+            x[:, 0, 0] = c[:, 0, 0].clamp(lower, upper)  # the prior path itself competes too
+        return x, v
+
+    def _run(self, state, best, problem, params, lower, upper, radius):
+        cfg = self.config
+        budget = cfg.iteration_budget
+        history: deque[float] = deque(maxlen=cfg.truncation_window)
+        for k in range(budget):
+            w = swarm.inertia(params, k, budget)
+            r = self._uniform(3, 1, cfg.groups, cfg.particles)
+            state, best = self._iteration(
+                state, best, problem, params, w, r, lower, upper, cfg.alpha, cfg.beta, radius
+            )
+            tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
+            history.append(tbest_f)
+            if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
+                return state, best, k + 1, True
+        return state, best, budget, False
+
+    def _result(self, state, best, problem, iterations, truncated, t0) -> PlanResult:
+        free = bool(torch.isfinite(best.f))
+        x = best.x if free else state.tbest_x.reshape(-1)
+        w = self.config.waypoints
+        waypoints = x.reshape(2, w).T.double().cpu().numpy()  # (W, 2)
+        self._prior = waypoints
+        full = np.vstack([problem.start.double().cpu().numpy(), waypoints, problem.goal.double().cpu().numpy()])
+        length = float(np.linalg.norm(np.diff(full, axis=0), axis=1).sum())
+        fitness = float(best.f if free else state.tbest_f)
+        status = PlanStatus.OK if free else PlanStatus.NO_COLLISION_FREE_PATH
+        message = "" if free else f"no collision-free path found in {iterations} iterations"
+        return PlanResult(
+            status=status, waypoints=full, length=length, fitness=fitness, iterations=iterations,
+            collision_free=free, truncated=truncated, elapsed_s=time.perf_counter() - t0, message=message,
+        )
+

@@ -1,0 +1,235 @@
+"""The planning scene: polygon obstacles, map bounds and robot radius.
+
+A ``Scene`` is built from plain Python data, validated once, and turned into
+padded tensors (``SceneTensors``) whose shapes depend only on a capacity, so a
+compiled planner never recompiles while the obstacle set changes within it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Iterable, Mapping, Sequence
+
+import numpy as np
+import torch
+
+MAX_VERTICES = 256
+MAX_OBSTACLES = 4096
+MAX_COORDINATE = 1.0e5  # metres; beyond this float32 loses centimetres
+MIN_AREA = 1e-10  # m^2
+
+
+@dataclass(frozen=True)
+class Bounds:
+    """Axis-aligned rectangle (metres) that holds start, goal and every waypoint."""
+
+    xmin: float
+    ymin: float
+    xmax: float
+    ymax: float
+
+    def __post_init__(self):
+        values = (self.xmin, self.ymin, self.xmax, self.ymax)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"bounds: non-finite value in {values}")
+        if not (self.xmax > self.xmin and self.ymax > self.ymin):
+            raise ValueError(f"bounds: empty rectangle {values}")
+        if max(abs(v) for v in values) > MAX_COORDINATE:
+            raise ValueError(f"bounds: coordinates beyond {MAX_COORDINATE} m")
+
+    def contains(self, x: float, y: float) -> bool:
+        """True if (x, y) lies in the closed rectangle."""
+        return self.xmin <= x <= self.xmax and self.ymin <= y <= self.ymax
+
+    @property
+    def lower(self) -> tuple[float, float]:
+        return (self.xmin, self.ymin)
+
+    @property
+    def upper(self) -> tuple[float, float]:
+        return (self.xmax, self.ymax)
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A simple polygon (convex or not) with a velocity in m/s."""
+
+    id: str
+    polygon: tuple[tuple[float, float], ...]
+    velocity: tuple[float, float] = (0.0, 0.0)
+    static: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "id", str(self.id))
+        object.__setattr__(self, "polygon", tuple((float(x), float(y)) for x, y in self.polygon))
+        object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
+        _validate_obstacle(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> "Obstacle":
+        """Build from ``{"id", "polygon", "velocity"?, "static"?}``."""
+        return cls(
+            id=data["id"],
+            polygon=data["polygon"],
+            velocity=data.get("velocity", (0.0, 0.0)),
+            static=bool(data.get("static", False)),
+        )
+
+
+def signed_area(polygon: np.ndarray) -> float:
+    """Shoelace area of a polygon ``(n, 2)``; positive when counter-clockwise."""
+    x, y = polygon[:, 0], polygon[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    """True if closed segments p1p2 and q1q2 share a point."""
+
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    def on(a, b, c):
+        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+
+    o1, o2, o3, o4 = orient(p1, p2, q1), orient(p1, p2, q2), orient(q1, q2, p1), orient(q1, q2, p2)
+    if o1 * o2 < 0 and o3 * o4 < 0:
+        return True
+    return (
+        (o1 == 0 and on(p1, p2, q1))
+        or (o2 == 0 and on(p1, p2, q2))
+        or (o3 == 0 and on(q1, q2, p1))
+        or (o4 == 0 and on(q1, q2, p2))
+    )
+
+
+def _is_simple(poly: np.ndarray) -> bool:
+    """True if no two non-adjacent edges of the closed polygon touch."""
+    n = len(poly)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):
+                continue
+            if _segments_cross(poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n]):
+                return False
+    return True
+
+
+def _validate_obstacle(obs: Obstacle) -> None:
+    """Raise ``ValueError`` naming the obstacle and the reason it is unusable."""
+    where = f"obstacle {obs.id!r}"
+    n = len(obs.polygon)
+    if n < 3:
+        raise ValueError(f"{where}: polygon has {n} vertices, at least 3 are needed")
+    if n > MAX_VERTICES:
+        raise ValueError(f"{where}: polygon has {n} vertices, at most {MAX_VERTICES} are allowed")
+    if len(obs.velocity) != 2:
+        raise ValueError(f"{where}: velocity must be (vx, vy)")
+    values = [c for xy in obs.polygon for c in xy] + list(obs.velocity)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{where}: non-finite coordinate or velocity")
+    if max(abs(v) for v in values) > MAX_COORDINATE:
+        raise ValueError(f"{where}: coordinate or velocity beyond {MAX_COORDINATE}")
+    poly = np.asarray(obs.polygon, dtype=np.float64)
+    if abs(signed_area(poly)) < MIN_AREA:
+        raise ValueError(f"{where}: polygon has zero area")
+    if n <= 64 and not _is_simple(poly):
+        raise ValueError(f"{where}: polygon edges cross each other (not a simple polygon)")
+
+
+@dataclass(frozen=True)
+class SceneTensors:
+    """Obstacle edges as padded tensors on one device.
+
+    ``edge_c``/``edge_d`` are ``(E, 2)`` edge ends of counter-clockwise
+    polygons; rows past the real edges are zero-length and ``edge_valid`` is
+    False there.  ``E`` is the capacity, fixed per planner.
+    """
+
+    edge_c: torch.Tensor  # (E, 2)
+    edge_d: torch.Tensor  # (E, 2)
+    edge_valid: torch.Tensor  # (E,) bool
+    num_edges: int
+
+
+@dataclass(frozen=True)
+class Scene:
+    """Obstacles, bounds and robot radius for one planning call (metres)."""
+
+    obstacles: tuple[Obstacle, ...]
+    bounds: Bounds
+    robot_radius: float = 0.0
+    _ids: frozenset = field(default=frozenset(), init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        obstacles = tuple(o if isinstance(o, Obstacle) else Obstacle.from_dict(o) for o in self.obstacles)
+        object.__setattr__(self, "obstacles", obstacles)
+        if not isinstance(self.bounds, Bounds):
+            object.__setattr__(self, "bounds", Bounds(*self.bounds))
+        if len(obstacles) > MAX_OBSTACLES:
+            raise ValueError(f"scene: {len(obstacles)} obstacles, at most {MAX_OBSTACLES} are allowed")
+        ids = [o.id for o in obstacles]
+        if len(set(ids)) != len(ids):
+            dup = sorted({i for i in ids if ids.count(i) > 1})
+            raise ValueError(f"scene: duplicate obstacle ids {dup}")
+        r = float(self.robot_radius)
+        if not math.isfinite(r) or r < 0:
+            raise ValueError(f"scene: robot_radius must be finite and >= 0, got {self.robot_radius}")
+        object.__setattr__(self, "robot_radius", r)
+
+    @property
+    def num_edges(self) -> int:
+        return sum(len(o.polygon) for o in self.obstacles)
+
+    def edges(self) -> tuple[np.ndarray, np.ndarray]:
+        """All edges ``(E, 2)`` start and end, each polygon counter-clockwise."""
+        starts, ends = [], []
+        for obs in self.obstacles:
+            poly = np.asarray(obs.polygon, dtype=np.float64)
+            if signed_area(poly) < 0:
+                poly = poly[::-1]
+            starts.append(poly)
+            ends.append(np.roll(poly, -1, axis=0))
+        if not starts:
+            return np.zeros((0, 2)), np.zeros((0, 2))
+        return np.concatenate(starts), np.concatenate(ends)
+
+    def to_tensors(self, capacity: int, device: torch.device | str, dtype=torch.float32) -> SceneTensors:
+        """Pad the edges to ``capacity`` rows on ``device``."""
+        starts, ends = self.edges()
+        e = len(starts)
+        if e > capacity:
+            raise ValueError(f"scene: {e} obstacle edges exceed the planner's capacity {capacity}")
+        c = np.zeros((capacity, 2))
+        d = np.zeros((capacity, 2))
+        c[:e], d[:e] = starts, ends
+        c[e:] = d[e:] = (self.bounds.xmin, self.bounds.ymin)
+        valid = np.arange(capacity) < e
+        return SceneTensors(
+            edge_c=torch.as_tensor(c, dtype=dtype, device=device),
+            edge_d=torch.as_tensor(d, dtype=dtype, device=device),
+            edge_valid=torch.as_tensor(valid, device=device),
+            num_edges=e,
+        )
+
+    def moved(self, dt: float) -> "Scene":
+        """The scene after every obstacle moved ``dt`` seconds at its velocity."""
+        obstacles = tuple(
+            Obstacle(o.id, tuple((x + o.velocity[0] * dt, y + o.velocity[1] * dt) for x, y in o.polygon),
+                     o.velocity, o.static)
+            for o in self.obstacles
+        )
+        return Scene(obstacles, self.bounds, self.robot_radius)
+
+
+def edge_capacity_for(num_edges: int, minimum: int = 16) -> int:
+    """Smallest power of two >= ``num_edges`` (and >= ``minimum``)."""
+    cap = minimum
+    while cap < num_edges:
+        cap *= 2
+    return cap
+
+
+def scene_from_dicts(obstacles: Iterable[Mapping], bounds: Sequence[float], robot_radius: float = 0.0) -> Scene:
+    """Convenience constructor from plain dictionaries and ``(xmin, ymin, xmax, ymax)``."""
+    return Scene(tuple(Obstacle.from_dict(o) for o in obstacles), Bounds(*bounds), robot_radius)

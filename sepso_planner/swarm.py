@@ -1,0 +1,120 @@
+"""DTPSO: the paper's tensor form (Eq. TOF_omega, TOF_V, TOF_X) of the grouped PSO.
+
+Every swarm tensor is stored dimension-major, ``(D, G, N)`` for D dims, G
+groups and N particles per group, so the particle axis is contiguous and a
+fused kernel processes particles as SIMD lanes.  Each group has its own
+(c1, c2, c3, w_init, w_end, v_limit).  One call of :func:`move` updates every
+particle at once:
+
+    V <- w_g·V + c1_g·R1·(Pbest - X) + c2_g·R2·(Gbest_g - X) + c3_g·R3·(Tbest - X)
+    V <- clip(V, ±v_limit_g·range);  X <- clip(X + V, lower, upper)
+
+with R1..R3 one uniform scalar per particle, as in the paper's Table EXP_TOF.
+Unlike the authors' code, the inertia term is not multiplied by zero.
+The functions are pure (no in-place updates), so ``torch.compile`` can fuse them.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+
+from .hyperparams import HyperParams
+
+
+class GroupParams(NamedTuple):
+    """Hyper-parameters as tensors shaped to broadcast against ``(D, G, N)``."""
+
+    c: torch.Tensor  # (3, 1, G, 1): c1, c2, c3
+    w_init: torch.Tensor  # (1, G, 1)
+    w_end: torch.Tensor  # (1, G, 1)
+    v_max: torch.Tensor  # (D, G, 1): v_limit_g · range_d
+
+
+class SwarmState(NamedTuple):
+    """Positions, velocities and the personal/group/team bests of one swarm."""
+
+    x: torch.Tensor  # (D, G, N)
+    v: torch.Tensor  # (D, G, N)
+    pbest_x: torch.Tensor  # (D, G, N)
+    pbest_f: torch.Tensor  # (G, N)
+    gbest_x: torch.Tensor  # (D, G, 1)
+    gbest_f: torch.Tensor  # (G,)
+    tbest_x: torch.Tensor  # (D, 1, 1)
+    tbest_f: torch.Tensor  # ()
+    tbest_index: torch.Tensor  # () flat index g·N + n of the team best's particle
+
+
+def group_params(hp: HyperParams, lower: torch.Tensor, upper: torch.Tensor) -> GroupParams:
+    """Tensors of ``hp`` for a search box ``lower``/``upper`` ``(D,)``."""
+    dev, dt = lower.device, lower.dtype
+
+    def col(name):
+        return torch.tensor(hp.column(name), dtype=dt, device=dev)
+
+    c = torch.stack([col("c1"), col("c2"), col("c3")])[:, None, :, None]  # (3, 1, G, 1)
+    v_max = col("v_limit")[None, :, None] * (upper - lower)[:, None, None]  # (D, G, 1)
+    return GroupParams(c, col("w_init")[None, :, None], col("w_end")[None, :, None], v_max)
+
+
+def inertia(params: GroupParams, k: int, budget: int) -> torch.Tensor:
+    """Eq. TOF_omega: per-group inertia ``(1, G, 1)`` at iteration k of ``budget``."""
+    return params.w_init - (params.w_init - params.w_end) * (k / budget)
+
+
+def init_state(x: torch.Tensor, v: torch.Tensor) -> SwarmState:
+    """A swarm at positions ``x`` and velocities ``v`` ``(D, G, N)`` with no bests yet."""
+    d, g, n = x.shape
+    inf = torch.full((g, n), float("inf"), dtype=x.dtype, device=x.device)
+    return SwarmState(
+        x=x,
+        v=v,
+        pbest_x=x,
+        pbest_f=inf,
+        gbest_x=x[:, :, :1],
+        gbest_f=inf[:, 0],
+        tbest_x=x[:, :1, :1],
+        tbest_f=inf[0, 0],
+        tbest_index=torch.zeros((), dtype=torch.long, device=x.device),
+    )
+
+
+def update_bests(state: SwarmState, fitness: torch.Tensor) -> SwarmState:
+    """Fold the fitness ``(G, N)`` of ``state.x`` into Pbest, Gbest and Tbest."""
+    d, g, n = state.x.shape
+    improved = fitness < state.pbest_f  # (G, N)
+    pbest_f = torch.where(improved, fitness, state.pbest_f)
+    pbest_x = torch.where(improved[None], state.x, state.pbest_x)  # (D, G, N)
+    gbest_f, g_idx = pbest_f.min(dim=1)  # (G,)
+    gbest_x = torch.gather(pbest_x, 2, g_idx.view(1, g, 1).expand(d, g, 1))  # (D, G, 1)
+    t_idx = pbest_f.reshape(-1).argmin().view(1)
+    tbest_x = pbest_x.reshape(d, g * n).index_select(1, t_idx).view(d, 1, 1)
+    tbest_f = pbest_f.reshape(-1).index_select(0, t_idx).view(())
+    return state._replace(
+        pbest_x=pbest_x, pbest_f=pbest_f, gbest_x=gbest_x, gbest_f=gbest_f,
+        tbest_x=tbest_x, tbest_f=tbest_f, tbest_index=t_idx.view(()),
+    )
+
+
+def move(
+    state: SwarmState,
+    params: GroupParams,
+    w: torch.Tensor,
+    r: torch.Tensor,
+    lower: torch.Tensor,
+    upper: torch.Tensor,
+) -> SwarmState:
+    """Eq. TOF_V and TOF_X with clipping.
+
+    Args:
+        w: ``(1, G, 1)`` inertia of this iteration (:func:`inertia`).
+        r: ``(3, 1, G, N)`` uniform random numbers R1, R2, R3, one per particle.
+        lower, upper: ``(D,)`` search box.
+    """
+    x = state.x
+    pull = torch.stack([state.pbest_x - x, state.gbest_x - x, state.tbest_x - x])  # (3, D, G, N)
+    v = w * state.v + (params.c * r * pull).sum(0)  # (D, G, N)
+    v = torch.maximum(torch.minimum(v, params.v_max), -params.v_max)
+    x = torch.maximum(torch.minimum(x + v, upper[:, None, None]), lower[:, None, None])
+    return state._replace(x=x, v=v)
