@@ -35,6 +35,7 @@ class PlannerConfig:
     beta: float = 4.0  # penalty exponent
     use_pi: bool = True
     use_at: bool = True
+    shortcut: bool = True  # string-pull the answer over its own points (off: the paper's raw output)
     device: str = "auto"
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)

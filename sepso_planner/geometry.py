@@ -98,14 +98,17 @@ def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return points[..., 0].T.contiguous(), points[..., 1].T.contiguous()
 
 
-def contact_count(points: torch.Tensor, scene_tensors, radius: float) -> torch.Tensor:
-    """:func:`contact_count_lanes` for paths ``(B, P, 2)`` and a ``SceneTensors``."""
+def contact_count(points: torch.Tensor, scene_tensors, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
+    """:func:`contact_count_lanes` for paths ``(B, P, 2)`` and a ``SceneTensors``.
+
+    ``kernel`` may be a ``torch.compile`` of :func:`contact_count_lanes`.
+    """
     px, py = to_lanes(points)
     t = scene_tensors
-    return contact_count_lanes(px, py, t.edge_c, t.edge_d, t.edge_valid, radius)
+    return kernel(px, py, t.edge_c, t.edge_d, t.edge_valid, radius)
 
 
-def points_in_collision(points: torch.Tensor, scene_tensors, radius: float) -> torch.Tensor:
+def points_in_collision(points: torch.Tensor, scene_tensors, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
     """True for each point ``(K, 2)`` inside or within ``radius`` of an obstacle."""
     single = points[:, None, :].expand(-1, 2, -1)  # (K, 2, 2) zero-length paths
-    return contact_count(single, scene_tensors, radius) > 0
+    return contact_count(single, scene_tensors, radius, kernel) > 0

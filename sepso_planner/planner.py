@@ -20,10 +20,11 @@ import torch
 
 from . import swarm
 from .config import PlannerConfig
-from .geometry import points_in_collision
+from .geometry import contact_count, contact_count_lanes, points_in_collision
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, evaluate
 from .scene import Scene, edge_capacity_for
+from .shortcut import shortcut_path
 from .status import PlanResult, PlanStatus
 
 
@@ -68,8 +69,10 @@ class Planner:
         self._generator = torch.Generator(device=self.device)
         self._generator.manual_seed(config.seed)
         step = iteration or tensor_iteration
+        self._kernel = contact_count_lanes  # the exact check for the few paths outside the swarm
         if config.compile and iteration is None:
             step = torch.compile(step, dynamic=False, fullgraph=True)
+            self._kernel = torch.compile(contact_count_lanes, dynamic=False, fullgraph=True)
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
@@ -98,9 +101,9 @@ class Planner:
         lower, upper = self._search_box(scene)
         params = swarm.group_params(self.hyper, lower, upper)
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
-        best = FreeBest(state.x[:, 0, 0], torch.tensor(math.inf, dtype=self.dtype, device=self.device))
+        best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         state, best, iterations, truncated = self._run(state, best, problem, params, lower, upper, scene.robot_radius)
-        return self._result(state, best, problem, iterations, truncated, t0)
+        return self._result(state, best, problem, scene.robot_radius, iterations, truncated, t0)
 
     # -- internals -------------------------------------------------------
 
@@ -117,7 +120,8 @@ class Planner:
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is not finite"
             if not scene.bounds.contains(*p):
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
-        hits = points_in_collision(torch.stack([problem.start, problem.goal]), problem, scene.robot_radius).tolist()
+        points = torch.stack([problem.start, problem.goal])
+        hits = points_in_collision(points, problem, scene.robot_radius, self._kernel).tolist()
         if hits[0]:
             return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
         if hits[1]:
@@ -179,15 +183,17 @@ class Planner:
                 return state, best, k + 1, True
         return state, best, budget, False
 
-    def _result(self, state, best, problem, iterations, truncated, t0) -> PlanResult:
+    def _result(self, state, best, problem, radius, iterations, truncated, t0) -> PlanResult:
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
         w = self.config.waypoints
-        waypoints = x.reshape(2, w).T.double().cpu().numpy()  # (W, 2)
-        self._prior = waypoints
-        full = np.vstack([problem.start.double().cpu().numpy(), waypoints, problem.goal.double().cpu().numpy()])
+        points = torch.cat([problem.start[None], x.reshape(2, w).T, problem.goal[None]])  # (W + 2, 2)
+        full = points.cpu().numpy().astype(np.float64)
+        if free and self.config.shortcut:
+            full = self._shortcut(full, problem, radius)
+        self._prior = full[1:-1]
         length = float(np.linalg.norm(np.diff(full, axis=0), axis=1).sum())
-        fitness = float(best.f if free else state.tbest_f)
+        fitness = length if free else float(state.tbest_f)
         status = PlanStatus.OK if free else PlanStatus.NO_COLLISION_FREE_PATH
         message = "" if free else f"no collision-free path found in {iterations} iterations"
         return PlanResult(
@@ -195,3 +201,9 @@ class Planner:
             collision_free=free, truncated=truncated, elapsed_s=time.perf_counter() - t0, message=message,
         )
 
+    def _shortcut(self, full: np.ndarray, problem: PathTensors, radius: float) -> np.ndarray:
+        """String-pull ``full`` ``(P, 2)``; keep the original if the result fails the exact check."""
+        pulled = shortcut_path(full, problem, radius, self.dtype, self._kernel)
+        candidate = torch.as_tensor(pulled[None], dtype=self.dtype, device=self.device)
+        check = contact_count(candidate, problem, radius, self._kernel)
+        return pulled if float(check) == 0 else full

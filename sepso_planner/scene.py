@@ -80,7 +80,7 @@ class Obstacle:
 def signed_area(polygon: np.ndarray) -> float:
     """Shoelace area of a polygon ``(n, 2)``; positive when counter-clockwise."""
     x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+    return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]) + x[-1] * y[0] - x[0] * y[-1])
 
 
 def _segments_cross(p1, p2, q1, q2) -> bool:
@@ -189,7 +189,7 @@ class Scene:
             if signed_area(poly) < 0:
                 poly = poly[::-1]
             starts.append(poly)
-            ends.append(np.roll(poly, -1, axis=0))
+            ends.append(np.concatenate([poly[1:], poly[:1]]))
         if not starts:
             return np.zeros((0, 2)), np.zeros((0, 2))
         return np.concatenate(starts), np.concatenate(ends)

@@ -64,17 +64,21 @@ def inertia(params: GroupParams, k: int, budget: int) -> torch.Tensor:
 
 
 def init_state(x: torch.Tensor, v: torch.Tensor) -> SwarmState:
-    """A swarm at positions ``x`` and velocities ``v`` ``(D, G, N)`` with no bests yet."""
+    """A swarm at positions ``x`` and velocities ``v`` ``(D, G, N)`` with no bests yet.
+
+    The bests are copies, not views of ``x``: aliased inputs would make a
+    compiled iteration specialise (and recompile) for the first call.
+    """
     d, g, n = x.shape
     inf = torch.full((g, n), float("inf"), dtype=x.dtype, device=x.device)
     return SwarmState(
         x=x,
         v=v,
-        pbest_x=x,
+        pbest_x=x.clone(),
         pbest_f=inf,
-        gbest_x=x[:, :, :1],
+        gbest_x=x[:, :, :1].clone(),
         gbest_f=inf[:, 0],
-        tbest_x=x[:, :1, :1],
+        tbest_x=x[:, :1, :1].clone(),
         tbest_f=inf[0, 0],
         tbest_index=torch.zeros((), dtype=torch.long, device=x.device),
     )
