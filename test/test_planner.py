@@ -1,0 +1,148 @@
+"""The planner answers each frame with a collision-free path, a clear status, and repeatable results."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from shapely.geometry import LineString, Polygon
+
+from sepso_planner import hyperparams
+from sepso_planner.config import PlannerConfig
+from sepso_planner.planner import Planner
+from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.status import PlanStatus
+
+BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
+WALL = Obstacle("wall", ((1.8, 0.0), (2.2, 0.0), (2.2, 3.0), (1.8, 3.0)))  # gap at the top
+U_CUP = Obstacle(
+    "cup", ((1.0, 1.0), (3.0, 1.0), (3.0, 2.4), (2.6, 2.4), (2.6, 1.4), (1.4, 1.4), (1.4, 2.4), (1.0, 2.4))
+)
+BOX = Obstacle("box", ((1.6, 1.6), (2.4, 1.6), (2.4, 2.4), (1.6, 2.4)))
+SMALL = PlannerConfig(groups=8, particles=24, waypoints=6, compile=False, device="cpu", seed=3)
+
+
+def paper_hyper():
+    return hyperparams.load(hyperparams.shipped("paper_sepso_path"))
+
+
+def planner(config=SMALL):
+    return Planner(config, paper_hyper())
+
+
+def truly_collides(waypoints, obstacles, radius):
+    """Shapely's answer, independent of the engine: does the path come within ``radius`` of an obstacle?"""
+    line = LineString(waypoints)
+    return any(line.distance(Polygon(o.polygon)) <= radius for o in obstacles)
+
+
+def test_open_map_gives_a_nearly_straight_path_between_start_and_goal():
+    result = planner().plan(Scene((), BOUNDS), (0.5, 0.5), (3.5, 3.5))
+    assert result.status == PlanStatus.OK and result.ok and result.collision_free
+    np.testing.assert_allclose(result.waypoints[0], (0.5, 0.5))
+    np.testing.assert_allclose(result.waypoints[-1], (3.5, 3.5))
+    assert result.waypoints.shape == (SMALL.waypoints + 2, 2)
+    assert result.length == pytest.approx(3.0 * math.sqrt(2.0), rel=0.01)
+
+
+@pytest.mark.parametrize("obstacle", [WALL, U_CUP], ids=["wall", "u_cup"])
+def test_path_around_an_obstacle_is_free_by_an_independent_check(obstacle):
+    scene = Scene((obstacle,), BOUNDS, robot_radius=0.05)
+    start, goal = ((1.0, 0.5), (3.0, 0.5)) if obstacle is WALL else ((2.0, 1.8), (2.0, 0.5))  # out of the cup
+    result = planner().plan(scene, start, goal)
+    assert result.status == PlanStatus.OK
+    assert not truly_collides(result.waypoints, scene.obstacles, 0.05)
+    assert result.length == pytest.approx(np.linalg.norm(np.diff(result.waypoints, axis=0), axis=1).sum())
+
+
+def test_no_way_through_returns_a_best_effort_path_flagged_as_colliding():
+    barrier = Obstacle("barrier", ((1.8, -1.0), (2.2, -1.0), (2.2, 5.0), (1.8, 5.0)))
+    result = planner().plan(Scene((barrier,), BOUNDS), (0.5, 2.0), (3.5, 2.0))
+    assert result.status == PlanStatus.NO_COLLISION_FREE_PATH and not result.ok
+    assert not result.collision_free and result.waypoints.shape == (SMALL.waypoints + 2, 2)
+    assert "no collision-free path" in result.message
+
+
+@pytest.mark.parametrize(
+    "start, goal, status",
+    [
+        ((2.0, 1.5), (3.5, 3.5), PlanStatus.START_IN_COLLISION),
+        ((0.5, 0.5), (2.0, 2.0), PlanStatus.GOAL_IN_COLLISION),
+        ((0.5, 0.5), (1.77, 1.0), PlanStatus.GOAL_IN_COLLISION),  # 3 cm from the wall, radius 5 cm
+        ((0.5, 0.5), (4.5, 3.5), PlanStatus.OUT_OF_BOUNDS),
+        ((-0.1, 0.5), (3.5, 3.5), PlanStatus.OUT_OF_BOUNDS),
+        ((0.5, math.nan), (3.5, 3.5), PlanStatus.OUT_OF_BOUNDS),
+        ((0.5, 0.5), (math.inf, 3.5), PlanStatus.OUT_OF_BOUNDS),
+    ],
+)
+def test_bad_requests_are_reported_on_the_status_not_raised(start, goal, status):
+    result = planner().plan(Scene((WALL,), BOUNDS, robot_radius=0.05), start, goal)
+    assert result.status == status and not result.ok
+    assert result.waypoints.shape == (0, 2) and result.message
+
+
+def test_same_seed_same_paths_and_reset_repeats_the_first_answer():
+    scene = Scene((WALL,), BOUNDS, 0.05)
+    a, b = planner(), planner()
+    first = [a.plan(scene, (1.0, 0.5), (3.0, 0.5 + 0.1 * k)) for k in range(3)]
+    second = [b.plan(scene, (1.0, 0.5), (3.0, 0.5 + 0.1 * k)) for k in range(3)]
+    for x, y in zip(first, second):
+        np.testing.assert_array_equal(x.waypoints, y.waypoints)
+        assert x.iterations == y.iterations
+
+
+def test_auto_truncation_stops_early_and_only_on_a_free_path():
+    scene = Scene((BOX,), BOUNDS, 0.05)
+    on = planner(SMALL.with_changes(use_at=True)).plan(scene, (0.5, 0.5), (3.5, 3.5))
+    off = planner(SMALL.with_changes(use_at=False)).plan(scene, (0.5, 0.5), (3.5, 3.5))
+    assert on.truncated and on.collision_free and on.iterations < SMALL.with_changes(use_at=True).iteration_budget
+    assert not off.truncated and off.iterations == SMALL.with_changes(use_at=False).iteration_budget
+
+
+def test_priori_initialisation_makes_the_next_frame_cheaper():
+    """With PI the previous path seeds the swarm, so a slightly changed frame needs fewer iterations."""
+    scene = Scene((WALL,), BOUNDS, 0.05)
+    totals = {}
+    for use_pi in (True, False):
+        p = planner(SMALL.with_changes(use_pi=use_pi))
+        results = [p.plan(scene, (1.0, 0.5 + 0.02 * k), (3.0, 0.5)) for k in range(8)]
+        assert all(r.collision_free for r in results)
+        totals[use_pi] = sum(r.iterations for r in results[1:])
+    assert totals[True] < totals[False]
+
+
+def test_hyper_parameters_with_the_wrong_group_count_are_refused():
+    with pytest.raises(ValueError, match="8 groups but the planner is configured for 4"):
+        Planner(SMALL.with_changes(groups=4), paper_hyper())
+
+
+def test_compiled_plans_do_not_recompile_when_the_obstacle_count_changes():
+    cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32)
+    p = planner(cfg)
+    p.warmup(Scene((WALL,), BOUNDS))
+    torch._dynamo.config.error_on_recompile = True
+    try:
+        for obstacles in [(WALL, U_CUP), (BOX,), (WALL, BOX)]:
+            result = p.plan(Scene(obstacles, BOUNDS), (0.5, 0.5), (3.7, 0.5))
+            assert result.iterations > 0
+    finally:
+        torch._dynamo.config.error_on_recompile = False
+
+
+@pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
+def test_cuda_gives_a_free_path_too():
+    result = planner(SMALL.with_changes(device="cuda")).plan(Scene((WALL,), BOUNDS, 0.05), (1.0, 0.5), (3.0, 0.5))
+    assert result.status == PlanStatus.OK
+
+
+def test_auto_device_is_cpu_without_cuda():
+    expected = "cuda" if torch.cuda.is_available() else "cpu"
+    assert PlannerConfig(device="auto").torch_device().type == expected
+
+
+@pytest.mark.parametrize(
+    "changes, field", [({"groups": 0}, "groups"), ({"gamma": 1.5}, "gamma"), ({"device": "tpu"}, "device"), ({"delta": math.nan}, "delta")]
+)
+def test_bad_configuration_is_refused_naming_the_field(changes, field):
+    with pytest.raises(ValueError, match=field):
+        PlannerConfig(**changes)

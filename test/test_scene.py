@@ -1,0 +1,107 @@
+"""A scene refuses unusable input with a message that says which obstacle and why."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from sepso_planner.scene import MAX_VERTICES, Bounds, Obstacle, Scene, scene_from_dicts
+
+BOUNDS = Bounds(0.0, 0.0, 10.0, 10.0)
+SQUARE = ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))
+TRIANGLE = ((5.0, 5.0), (7.0, 5.0), (6.0, 7.0))
+
+
+def circle(n, r=1.0):
+    return tuple((5 + r * math.cos(2 * math.pi * k / n), 5 + r * math.sin(2 * math.pi * k / n)) for k in range(n))
+
+
+@pytest.mark.parametrize(
+    "polygon, reason",
+    [
+        (((1.0, 1.0), (float("nan"), 1.0), (1.0, 2.0)), "non-finite"),
+        (((1.0, 1.0), (float("inf"), 1.0), (1.0, 2.0)), "non-finite"),
+        (((1.0, 1.0), (2.0, 1.0)), "at least 3"),
+        (((0.0, 0.0), (1.0, 1.0), (2.0, 2.0)), "zero area"),
+        (((0.0, 0.0), (4.0, 2.0), (4.0, 0.0), (0.0, 3.0)), "not a simple polygon"),  # bow-tie
+        (circle(MAX_VERTICES + 1), f"at most {MAX_VERTICES}"),
+    ],
+    ids=["nan", "inf", "two-vertices", "collinear", "bow-tie", "too-many-vertices"],
+)
+def test_unusable_obstacle_is_rejected_with_its_id_and_the_reason(polygon, reason):
+    with pytest.raises(ValueError) as err:
+        Obstacle("crate-7", polygon)
+    assert "crate-7" in str(err.value) and reason in str(err.value)
+
+
+def test_non_finite_velocity_is_rejected():
+    with pytest.raises(ValueError, match="crate-7.*non-finite"):
+        Obstacle("crate-7", SQUARE, velocity=(0.0, float("nan")))
+
+
+def test_obstacles_given_as_dictionaries_are_validated_too():
+    with pytest.raises(ValueError, match="'bad'.*zero area"):
+        scene_from_dicts([{"id": "bad", "polygon": [(0, 0), (1, 0), (2, 0)]}], (0, 0, 10, 10))
+
+
+def test_a_polygon_with_the_maximum_vertex_count_is_accepted():
+    assert len(Obstacle("round", circle(MAX_VERTICES)).polygon) == MAX_VERTICES
+
+
+def test_duplicate_ids_are_rejected_naming_the_id():
+    with pytest.raises(ValueError, match="duplicate.*'box'"):
+        Scene((Obstacle("box", SQUARE), Obstacle("box", TRIANGLE)), BOUNDS)
+
+
+@pytest.mark.parametrize("radius", [-0.1, float("nan"), float("inf")])
+def test_bad_robot_radius_is_rejected(radius):
+    with pytest.raises(ValueError, match="robot_radius"):
+        Scene((), BOUNDS, radius)
+
+
+@pytest.mark.parametrize("bounds", [(0, 0, 0, 5), (0, 0, 5, -1), (3, 0, 1, 5)])
+def test_empty_bounds_are_rejected(bounds):
+    with pytest.raises(ValueError, match="bounds: empty"):
+        Bounds(*bounds)
+
+
+def test_non_finite_bounds_are_rejected():
+    with pytest.raises(ValueError, match="bounds: non-finite"):
+        Bounds(0, 0, float("nan"), 5)
+
+
+def test_to_tensors_pads_to_the_capacity_with_invalid_zero_length_edges():
+    scene = Scene((Obstacle("box", SQUARE), Obstacle("tri", TRIANGLE)), BOUNDS)
+    t = scene.to_tensors(16, "cpu")
+    assert t.num_edges == 7
+    assert t.edge_c.shape == t.edge_d.shape == (16, 2) and t.edge_valid.shape == (16,)
+    assert t.edge_c.dtype == torch.float32 and t.edge_valid.dtype == torch.bool
+    assert t.edge_valid.tolist() == [True] * 7 + [False] * 9
+    assert torch.equal(t.edge_c[7:], t.edge_d[7:])
+    # The real edges chain each polygon counter-clockwise.
+    assert torch.equal(t.edge_d[:3], t.edge_c[1:4]) and torch.equal(t.edge_d[3], t.edge_c[0])
+
+
+def test_clockwise_input_is_stored_counter_clockwise():
+    ccw = Scene((Obstacle("box", SQUARE),), BOUNDS).to_tensors(4, "cpu")
+    cw = Scene((Obstacle("box", SQUARE[::-1]),), BOUNDS).to_tensors(4, "cpu")
+    as_set = lambda t: {(tuple(c), tuple(d)) for c, d in zip(t.edge_c.tolist(), t.edge_d.tolist())}  # noqa: E731
+    assert as_set(cw) == as_set(ccw)
+
+
+def test_to_tensors_refuses_more_edges_than_the_capacity():
+    scene = Scene((Obstacle("box", SQUARE), Obstacle("tri", TRIANGLE)), BOUNDS)
+    with pytest.raises(ValueError, match="7 obstacle edges exceed the planner's capacity 6"):
+        scene.to_tensors(6, "cpu")
+
+
+def test_moved_translates_each_obstacle_by_its_velocity_times_dt():
+    scene = Scene((Obstacle("walker", SQUARE, velocity=(1.0, -0.5)), Obstacle("pillar", TRIANGLE)), BOUNDS, 0.2)
+    later = scene.moved(2.0)
+    walker, pillar = later.obstacles
+    np.testing.assert_allclose(walker.polygon, np.array(SQUARE) + (2.0, -1.0))
+    assert pillar.polygon == TRIANGLE
+    assert walker.id == "walker" and walker.velocity == (1.0, -0.5)
+    assert later.bounds == scene.bounds and later.robot_radius == 0.2
+    assert scene.obstacles[0].polygon == SQUARE  # the original scene is unchanged
