@@ -1,0 +1,87 @@
+"""The moving scene: obstacles translate and bounce, start and goal slide and bounce.
+
+Motion rules (the paper's, Fig. PP): every frame each moving obstacle
+translates by ``velocity·dt``; a velocity component flips when any vertex has
+left the obstacle limits on that axis.  Start and goal move by
+``velocity·dt``; a coordinate that leaves the search bounds is clamped back to
+the bound and its velocity component flips.  Stepping the shipped ``paper``
+scenario with ``dt = 1 s`` reproduces the authors' first 100 frames.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from sepso_planner.scene import Bounds, Obstacle, Scene
+
+from .scenario import Scenario
+
+# A vertex exactly on a limit has not left it: without this margin, float
+# round-off of metre values would bounce where the centimetre original does not.
+_LIMIT_MARGIN = 1e-9
+
+
+@dataclass
+class _Point:
+    p: np.ndarray  # (2,)
+    v: np.ndarray  # (2,)
+
+
+class DynamicScene:
+    """Mutable state of a scenario, advanced by :meth:`step`."""
+
+    def __init__(self, scenario: Scenario):
+        self.scenario = scenario
+        self.time = 0.0
+        self.frame = 0
+        self._ids = [o.id for o in scenario.obstacles]
+        self._static = np.array([o.static for o in scenario.obstacles], dtype=bool)
+        self._polygons = [np.array(o.polygon, dtype=np.float64) for o in scenario.obstacles]
+        self._velocity = np.array([o.velocity for o in scenario.obstacles], dtype=np.float64).reshape(-1, 2)
+        self.start = _Point(np.array(scenario.start.position), np.array(scenario.start.velocity))
+        self.goal = _Point(np.array(scenario.goal.position), np.array(scenario.goal.velocity))
+
+    def step(self, dt: float | None = None) -> None:
+        """Advance the scene by ``dt`` seconds (default: the scenario's frame_dt)."""
+        dt = self.scenario.frame_dt if dt is None else float(dt)
+        lim = self.scenario.obstacle_limits
+        lo = np.array([lim.xmin, lim.ymin]) - _LIMIT_MARGIN
+        hi = np.array([lim.xmax, lim.ymax]) + _LIMIT_MARGIN
+        for i, poly in enumerate(self._polygons):
+            if self._static[i]:
+                continue
+            poly += self._velocity[i] * dt
+            left = ((poly < lo) | (poly > hi)).any(axis=0)  # (2,) per axis
+            self._velocity[i, left] *= -1
+        for point in (self.start, self.goal):
+            _slide(point, dt, self.scenario.search_bounds)
+        self.time += dt
+        self.frame += 1
+
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        """The obstacles at the current time."""
+        return tuple(
+            Obstacle(oid, tuple(map(tuple, poly)), tuple(vel), bool(st))
+            for oid, poly, vel, st in zip(self._ids, self._polygons, self._velocity, self._static)
+        )
+
+    def planning_scene(self, robot_radius: float = 0.0) -> Scene:
+        """The current obstacles as an engine ``Scene`` in the search bounds."""
+        return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius)
+
+    def start_goal(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        return tuple(self.start.p), tuple(self.goal.p)
+
+
+def _slide(point: _Point, dt: float, bounds: Bounds) -> None:
+    """Move a point by ``v·dt``, clamping and reflecting at ``bounds``."""
+    point.p = point.p + point.v * dt
+    for axis, (lo, hi) in enumerate(((bounds.xmin, bounds.xmax), (bounds.ymin, bounds.ymax))):
+        if point.p[axis] > hi:
+            point.p[axis] = hi
+            point.v[axis] *= -1
+        elif point.p[axis] < lo:
+            point.p[axis] = lo
+            point.v[axis] *= -1

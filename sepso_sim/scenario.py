@@ -1,0 +1,151 @@
+"""Scenario files (``config/scenarios/*.yaml``): a dynamic scene's initial state and motion limits.
+
+All values are metres and metres per second.  Loading validates every field
+and raises ``ValueError`` naming the file, the field and the problem.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Mapping
+
+import yaml
+
+from sepso_planner.scene import Bounds, Obstacle
+
+SCENARIO_DIR = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+
+
+@dataclass(frozen=True)
+class MovingPoint:
+    """A start or goal point with its velocity (m/s)."""
+
+    position: tuple[float, float]
+    velocity: tuple[float, float] = (0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """Initial state of a dynamic scene and the limits its motion bounces off."""
+
+    name: str
+    map: Bounds  # the whole map (for drawing)
+    search_bounds: Bounds  # start, goal and waypoints stay inside
+    obstacle_limits: Bounds  # a moving obstacle turns back when a vertex leaves these
+    start: MovingPoint
+    goal: MovingPoint
+    obstacles: tuple[Obstacle, ...]
+    frame_dt: float = 1.0  # seconds of motion per paper frame
+
+
+def _bounds(data, where: str) -> Bounds:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where}: expected a mapping with xmin, ymin, xmax, ymax")
+    try:
+        return Bounds(*(float(data[k]) for k in ("xmin", "ymin", "xmax", "ymax")))
+    except KeyError as exc:
+        raise ValueError(f"{where}: missing {exc.args[0]}") from exc
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+
+
+def _pair(data, where: str) -> tuple[float, float]:
+    if not isinstance(data, (list, tuple)) or len(data) != 2:
+        raise ValueError(f"{where}: expected [x, y]")
+    try:
+        x, y = float(data[0]), float(data[1])
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{where}: expected numbers, got {data!r}") from exc
+    if not (math.isfinite(x) and math.isfinite(y)):
+        raise ValueError(f"{where}: non-finite value {data!r}")
+    return x, y
+
+
+def _point(data, where: str) -> MovingPoint:
+    if not isinstance(data, Mapping) or "position" not in data:
+        raise ValueError(f"{where}: expected {{position: [x, y], velocity: [vx, vy]}}")
+    return MovingPoint(_pair(data["position"], f"{where}.position"), _pair(data.get("velocity", [0, 0]), f"{where}.velocity"))
+
+
+def _obstacle(data, where: str) -> Obstacle:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where}: expected a mapping with id and polygon")
+    for key in ("id", "polygon"):
+        if key not in data:
+            raise ValueError(f"{where}: missing {key}")
+    polygon = data["polygon"]
+    if not isinstance(polygon, list):
+        raise ValueError(f"{where}.polygon: expected a list of [x, y]")
+    vertices = [_pair(p, f"{where}.polygon[{i}]") for i, p in enumerate(polygon)]
+    velocity = _pair(data.get("velocity", [0, 0]), f"{where}.velocity")
+    static = bool(data.get("static", False))
+    try:
+        return Obstacle(str(data["id"]), tuple(vertices), (0.0, 0.0) if static else velocity, static)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+
+
+def parse(doc, source: str = "<scenario>") -> Scenario:
+    """Build a ``Scenario`` from a loaded YAML document."""
+    try:
+        if not isinstance(doc, Mapping) or not isinstance(doc.get("scenario"), Mapping):
+            raise ValueError("expected a top-level 'scenario' mapping")
+        s = doc["scenario"]
+        for key in ("map", "start", "goal", "obstacles"):
+            if key not in s:
+                raise ValueError(f"scenario.{key}: missing")
+        map_bounds = _bounds(s["map"], "scenario.map")
+        if not isinstance(s["obstacles"], list):
+            raise ValueError("scenario.obstacles: expected a list")
+        obstacles = tuple(_obstacle(o, f"scenario.obstacles[{i}]") for i, o in enumerate(s["obstacles"]))
+        ids = [o.id for o in obstacles]
+        if len(set(ids)) != len(ids):
+            raise ValueError(f"scenario.obstacles: duplicate ids {sorted({i for i in ids if ids.count(i) > 1})}")
+        frame_dt = float(s.get("frame_dt", 1.0))
+        if not (math.isfinite(frame_dt) and frame_dt > 0):
+            raise ValueError(f"scenario.frame_dt: must be > 0, got {frame_dt}")
+        search = _bounds(s.get("search_bounds", s["map"]), "scenario.search_bounds")
+        scenario = Scenario(
+            name=str(s.get("name", Path(source).stem)),
+            map=map_bounds,
+            search_bounds=search,
+            obstacle_limits=_bounds(s.get("obstacle_limits", s["map"]), "scenario.obstacle_limits"),
+            start=_point(s["start"], "scenario.start"),
+            goal=_point(s["goal"], "scenario.goal"),
+            obstacles=obstacles,
+            frame_dt=frame_dt,
+        )
+        for name, p in (("start", scenario.start), ("goal", scenario.goal)):
+            if not search.contains(*p.position):
+                raise ValueError(f"scenario.{name}.position: {p.position} is outside search_bounds")
+        return scenario
+    except ValueError as exc:
+        raise ValueError(f"{source}: {exc}") from exc
+
+
+def load(name_or_path: str | Path) -> Scenario:
+    """Load a scenario by file path or by the name of a shipped one (``paper``)."""
+    path = Path(name_or_path)
+    if not path.suffix:
+        path = _shipped(str(name_or_path))
+    try:
+        doc = yaml.safe_load(path.read_text())
+    except (OSError, yaml.YAMLError) as exc:
+        raise ValueError(f"{path}: cannot read scenario: {exc}") from exc
+    return parse(doc, str(path))
+
+
+def _shipped(name: str) -> Path:
+    candidates = [SCENARIO_DIR / f"{name}.yaml"]
+    try:
+        from ament_index_python.packages import get_package_share_directory
+
+        candidates.append(Path(get_package_share_directory("sepso_planner")) / "config" / "scenarios" / f"{name}.yaml")
+    except Exception:  # noqa: BLE001 - no ament index: source tree only
+        pass
+    for c in candidates:
+        if c.is_file():
+            return c
+    raise ValueError(f"no shipped scenario named {name!r} (looked in {[str(c) for c in candidates]})")
