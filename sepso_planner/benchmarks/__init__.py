@@ -1,0 +1,1 @@
+"""Benchmarks shipped with the package (runnable as console scripts and from ``bench/``)."""
