@@ -11,6 +11,9 @@ package_name = 'sepso_planner'
 # test/test_package_layout.py reads this literal with `ast`, so keep it a
 # plain list of 'name = module:function' strings.
 CONSOLE_SCRIPTS = [
+    'planner = sepso_planner.nodes.planner_node:main',
+    'sim = sepso_planner.nodes.sim_node:main',
+    'demo = sepso_planner.demo.cli:main',
     'plan_rate = sepso_planner.benchmarks.plan_rate:main',
 ]
 

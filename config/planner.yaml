@@ -1,0 +1,35 @@
+# Parameters of the planner node (ros2 run sepso_planner planner --ros-args --params-file config/planner.yaml).
+# Units are SI (metres, seconds). The defaults here equal the node's declared defaults; a test keeps them in step.
+planner:
+  ros__parameters:
+    # swarm shape (a change rebuilds and recompiles the engine)
+    groups: 8                 # G, one hyper-parameter row each
+    particles: 170            # N per group
+    waypoints: 8              # W free waypoints between start and goal
+    hyperparams_file: ''      # '' = paper_sepso_path (Table hyper8path); a shipped set name or a YAML path
+    device: auto              # auto = CUDA when present, else CPU
+    compile: true             # torch.compile at start-up (warm-up), then fast plans
+    edge_capacity: 64         # obstacle edges the compiled kernel is sized for
+    seed: 0
+    # iterations, PI and AT
+    max_iterations: 0         # 0 = 50 with AT, 30 without
+    use_pi: true
+    gamma: 0.25               # PI: fraction of each group seeded around the previous path
+    pi_interval: 0.5          # PI: seed half-width, fraction of range / (W + 1)
+    use_at: true
+    truncation_window: 20     # AT: TW
+    delta: 0.1                # AT: std of the best fitness, metres
+    min_iterations: 5
+    # fitness = length + alpha * Q^beta (Q = crossings with obstacle edges)
+    alpha: 0.3                # metres (the paper's 30 cm)
+    beta: 4.0
+    robot_radius: 0.0         # clearance, metres
+    shortcut: true
+    # the scene
+    bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
+    frame_id: map
+    # when to plan
+    plan_rate_hz: 0.0         # 0 = on every obstacle frame; > 0 = timer
+    sync_timeout_s: 0.05      # a frame waits this long for its start and goal
+    publish_markers: true
+    diagnostics_period_s: 1.0

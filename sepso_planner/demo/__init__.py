@@ -1,0 +1,1 @@
+"""The demo: sim and planner as two processes on loopback DDS, watched and drawn by a recorder."""

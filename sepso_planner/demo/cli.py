@@ -1,0 +1,130 @@
+"""``demo``: the sim and the planner as two processes over loopback DDS, one line per frame, pictures at the end.
+
+By default the sim runs in lockstep (a frame advances once its plan is in)
+with the paper's one second of motion per frame, so the run is the paper's
+scenario frame by frame.  Writes ``<out>/snapshots.png``, ``<out>/run.gif``,
+``<out>/frames.json``, the nodes' logs and the params file it used.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+from sepso_sim import scenario as scenario_io
+
+from . import processes
+
+DEFAULT_RATE_HZ = 10.0
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(prog="demo", description=__doc__.split("\n\n")[0])
+    p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
+    p.add_argument("--frames", type=int, default=100, help="stop after this many planned frames (default 100)")
+    p.add_argument("--seconds", type=float, default=0.0, help="also stop after this many seconds (0: no limit)")
+    p.add_argument("--free-running", action="store_true", help="sim runs at its rate instead of lockstep")
+    p.add_argument("--rate-hz", type=float, default=DEFAULT_RATE_HZ, help="sim frame rate (default 10)")
+    p.add_argument("--frame-dt", type=float, default=None,
+                   help="scene seconds per frame (default: the scenario's frame_dt, 1 s for paper)")
+    p.add_argument("--device", default="auto", help="planner device: auto, cpu, cuda (default auto)")
+    p.add_argument("--no-compile", action="store_true", help="plan eagerly (no warm-up, slower plans)")
+    p.add_argument("--robot-radius", type=float, default=0.0, help="clearance in metres (default 0)")
+    p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default demo_out)")
+    p.add_argument("--no-figures", action="store_true", help="skip the PNG and GIF")
+    p.add_argument("--startup-timeout", type=float, default=180.0, help="seconds to wait for the planner's warm-up")
+    args = p.parse_args(argv)
+    if args.frames < 1 or args.rate_hz <= 0 or args.seconds < 0:
+        p.error("--frames must be >= 1, --rate-hz > 0 and --seconds >= 0")
+    return args
+
+
+def node_overrides(args, scenario) -> dict[str, dict]:
+    """Parameters that differ from config/{sim,planner}.yaml for this run."""
+    frame_dt = scenario.frame_dt if args.frame_dt is None else args.frame_dt
+    b = scenario.search_bounds
+    return {
+        "sim": {"scenario": args.scenario, "lockstep": not args.free_running, "rate_hz": args.rate_hz,
+                "time_scale": frame_dt * args.rate_hz},
+        "planner": {"bounds": [b.xmin, b.ymin, b.xmax, b.ymax], "device": args.device,
+                    "compile": not args.no_compile, "robot_radius": args.robot_radius},
+    }
+
+
+def record_run(args, bounds, nodes) -> tuple[list, float]:
+    """Spin a recorder until ``args.frames`` frames are planned (or time is up); prints a line per frame."""
+    import rclpy
+
+    from .recorder import FrameRecorder
+    from .summary import frame_line
+
+    recorder = FrameRecorder(lambda r: print(frame_line(len(recorder.completed) - 1, r, args.robot_radius), flush=True))
+    deadline = time.monotonic() + args.startup_timeout
+    while not recorder.ready:
+        rclpy.spin_once(recorder, timeout_sec=0.1)
+        if nodes.failed() or time.monotonic() > deadline:
+            raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
+    print(f"planner ready: {recorder.lifecycle[-1]['message']}", flush=True)
+    t0 = time.monotonic()
+    while len(recorder.completed) < args.frames and not nodes.failed():
+        rclpy.spin_once(recorder, timeout_sec=0.1)
+        if args.seconds and time.monotonic() - t0 > args.seconds:
+            break
+    wall = time.monotonic() - t0
+    recorder.destroy_node()
+    return recorder.completed[: args.frames], wall
+
+
+def write_outputs(args, records, bounds) -> None:
+    from .figures import animation, snapshots
+
+    frames = [{**asdict(r), "path": None if r.path is None else r.path.tolist(),
+               "obstacles": [asdict(o) for o in r.obstacles]} for r in records]
+    (args.out / "frames.json").write_text(json.dumps(frames, default=list))
+    if not args.no_figures and records:
+        print(f"wrote {snapshots(records, bounds, args.out / 'snapshots.png')}")
+        print(f"wrote {animation(records, bounds, args.out / 'run.gif')}")
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        scenario = scenario_io.load(args.scenario)
+    except (ValueError, OSError) as exc:
+        print(f"demo: {exc}", file=sys.stderr)
+        return 2
+    domain = int(os.environ.get("ROS_DOMAIN_ID") or processes.unique_domain_id())
+    os.environ.update(processes.node_environment(domain))
+    params = processes.write_params_file(args.out / "params.yaml", node_overrides(args, scenario))
+    b = scenario.search_bounds
+    bounds = (b.xmin, b.ymin, b.xmax, b.ymax)
+    print(f"demo: scenario {scenario.name}, {len(scenario.obstacles)} obstacles, ROS_DOMAIN_ID={domain}, params {params}")
+    import rclpy
+
+    from .summary import format_summary, summarise
+
+    rclpy.init(args=[])
+    try:
+        with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
+            records, wall = record_run(args, bounds, nodes)
+            codes = nodes.stop()
+    except (KeyboardInterrupt, RuntimeError) as exc:
+        print(f"demo: stopped: {exc}", file=sys.stderr)
+        return 1
+    finally:
+        rclpy.try_shutdown()
+    print(format_summary(summarise(records, wall, args.robot_radius)))
+    write_outputs(args, records, bounds)
+    bad = {n: c for n, c in codes.items() if c != 0}
+    if bad:
+        print(f"demo: nodes exited with {bad}; logs in {args.out / 'logs'}", file=sys.stderr)
+    return 0 if not bad and len(records) >= args.frames else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

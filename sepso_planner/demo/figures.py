@@ -1,0 +1,71 @@
+"""Headless pictures of a run in the style of the paper's Fig. PP: snapshots (PNG) and an animation (GIF)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
+
+from .recorder import FrameRecord  # noqa: E402
+
+ARROW_SECONDS = 10.0  # velocity arrows show 10 s of motion (10 paper frames)
+
+
+def draw_frame(ax, record: FrameRecord, bounds: Sequence[float], title: str = "") -> None:
+    """Obstacles with velocity arrows, start, goal and the path of one frame on ``ax``."""
+    ax.clear()
+    xmin, ymin, xmax, ymax = bounds
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal")
+    for obs in record.obstacles or ():
+        colour = "0.45" if obs.static else "tab:orange"
+        ax.add_patch(PolygonPatch(obs.polygon, closed=True, facecolor=colour, edgecolor="k", alpha=0.8))
+        if not obs.static:
+            cx = sum(p[0] for p in obs.polygon) / len(obs.polygon)
+            cy = sum(p[1] for p in obs.polygon) / len(obs.polygon)
+            vx, vy = obs.velocity
+            ax.annotate("", xy=(cx + ARROW_SECONDS * vx, cy + ARROW_SECONDS * vy), xytext=(cx, cy),
+                        arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.2})
+    if record.path is not None:
+        ax.plot(record.path[:, 0], record.path[:, 1], "-o", color="tab:blue", ms=3, lw=1.8)
+    if record.start is not None:
+        ax.plot(*record.start, "o", color="tab:green", ms=8)
+    if record.goal is not None:
+        ax.plot(*record.goal, "*", color="tab:red", ms=12)
+    ax.set_title(title, fontsize=9)
+    ax.tick_params(labelsize=7)
+
+
+def _title(index: int, record: FrameRecord) -> str:
+    status = record.status or {}
+    length = status.get("length_m")
+    length_text = f"{length:.2f} m" if length is not None else "no path"
+    return f"frame {index}: {length_text}, {status.get('iterations', 0)} it, {status.get('plan_time_ms', 0):.1f} ms"
+
+
+def snapshots(records: list[FrameRecord], bounds, path: Path, count: int = 4) -> Path:
+    """A 1×``count`` strip of evenly spaced frames, written as PNG."""
+    picks = sorted({round(i * (len(records) - 1) / max(count - 1, 1)) for i in range(count)})
+    fig, axes = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 3.4), squeeze=False)
+    for ax, i in zip(axes[0], picks):
+        draw_frame(ax, records[i], bounds, _title(i, records[i]))
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def animation(records: list[FrameRecord], bounds, path: Path, fps: int = 10) -> Path:
+    """Every frame of the run as an animated GIF."""
+    fig, ax = plt.subplots(figsize=(4.5, 4.5))
+    anim = FuncAnimation(fig, lambda i: draw_frame(ax, records[i], bounds, _title(i, records[i])), frames=len(records))
+    anim.save(path, writer=PillowWriter(fps=fps), dpi=80)
+    plt.close(fig)
+    return path

@@ -1,0 +1,92 @@
+"""Start the nodes as separate processes, the way ``ros2 launch`` would, without the ros2 CLI.
+
+Each node runs as ``python -m sepso_planner.nodes.<module> --ros-args
+--params-file FILE``; the file holds every node's ``ros__parameters`` block.
+Processes share a ROS domain id and keep DDS discovery on this host.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from pathlib import Path
+
+import yaml
+
+NODES = {"sim": "sepso_planner.nodes.sim_node", "planner": "sepso_planner.nodes.planner_node"}
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+
+
+def unique_domain_id() -> int:
+    """A ROS domain id from this process id (1..200), so parallel runs on one host do not meet."""
+    return 1 + os.getpid() % 200
+
+
+def node_environment(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+def shipped_parameters(node: str) -> dict:
+    """The ``ros__parameters`` of ``config/<node>.yaml`` (source tree or install)."""
+    path = CONFIG_DIR / f"{node}.yaml"
+    if not path.is_file():
+        from ament_index_python.packages import get_package_share_directory
+
+        path = Path(get_package_share_directory("sepso_planner")) / "config" / f"{node}.yaml"
+    return yaml.safe_load(path.read_text())[node]["ros__parameters"]
+
+
+def write_params_file(path: Path, overrides: dict[str, dict]) -> Path:
+    """One params file for all nodes: shipped defaults, then ``overrides[node]``."""
+    doc = {node: {"ros__parameters": {**shipped_parameters(node), **overrides.get(node, {})}} for node in NODES}
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(yaml.safe_dump(doc, sort_keys=False))
+    return path
+
+
+class NodeProcesses:
+    """The sim and planner processes of one run; a context manager that always stops them."""
+
+    def __init__(self, params_file: Path, log_dir: Path, domain_id: int, nodes=tuple(NODES)):
+        self.params_file, self.log_dir, self.domain_id, self.nodes = params_file, log_dir, domain_id, nodes
+        self.procs: dict[str, subprocess.Popen] = {}
+
+    def __enter__(self) -> "NodeProcesses":
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        env = node_environment(self.domain_id)
+        for name in self.nodes:
+            log = open(self.log_dir / f"{name}.log", "w")
+            cmd = [sys.executable, "-m", NODES[name], "--ros-args", "--params-file", str(self.params_file)]
+            self.procs[name] = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+            log.close()
+        return self
+
+    def failed(self) -> dict[str, int]:
+        """Nodes that have already exited, with their exit codes."""
+        return {n: p.returncode for n, p in self.procs.items() if p.poll() is not None}
+
+    def log(self, name: str) -> str:
+        return (self.log_dir / f"{name}.log").read_text()
+
+    def stop(self, sig=signal.SIGINT, timeout: float = 15.0) -> dict[str, int]:
+        """Signal every node, wait for it, kill what does not stop; returns exit codes."""
+        for p in self.procs.values():
+            if p.poll() is None:
+                p.send_signal(sig)
+        codes = {}
+        for name, p in self.procs.items():
+            try:
+                codes[name] = p.wait(timeout)
+            except subprocess.TimeoutExpired:
+                p.kill()
+                codes[name] = p.wait()
+        return codes
+
+    def __exit__(self, *exc) -> None:
+        self.stop()

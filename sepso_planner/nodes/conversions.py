@@ -1,0 +1,51 @@
+"""Conversions between engine data (numpy, metres) and standard ROS messages."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, PoseStamped, Quaternion
+from nav_msgs.msg import Path
+from std_msgs.msg import Header
+
+
+def yaw_quaternion(yaw: float) -> Quaternion:
+    """A rotation of ``yaw`` radians about z."""
+    return Quaternion(z=math.sin(yaw / 2.0), w=math.cos(yaw / 2.0))
+
+
+def pose_stamped(x: float, y: float, header: Header, yaw: float = 0.0) -> PoseStamped:
+    msg = PoseStamped(header=header)
+    msg.pose.position = Point(x=float(x), y=float(y), z=0.0)
+    msg.pose.orientation = yaw_quaternion(yaw)
+    return msg
+
+
+def pose_xy(msg: PoseStamped) -> tuple[float, float]:
+    return float(msg.pose.position.x), float(msg.pose.position.y)
+
+
+def path_message(waypoints: np.ndarray, header: Header) -> Path:
+    """A ``nav_msgs/Path`` through ``waypoints`` ``(P, 2)``, each pose facing along the path.
+
+    The last pose keeps the heading of the last segment, as Nav2's planners do.
+    """
+    step = np.diff(waypoints, axis=0)  # (P - 1, 2)
+    yaw = np.arctan2(step[:, 1], step[:, 0]) if len(step) else np.zeros(0)
+    yaw = np.append(yaw, yaw[-1] if len(yaw) else 0.0)  # (P,)
+    return Path(header=header, poses=[pose_stamped(x, y, header, a) for (x, y), a in zip(waypoints, yaw)])
+
+
+def path_points(msg: Path) -> np.ndarray:
+    """The ``(P, 2)`` positions of a ``nav_msgs/Path``."""
+    return np.array([pose_xy(p) for p in msg.poses], dtype=np.float64).reshape(-1, 2)
+
+
+def stamp_tuple(stamp: Time) -> tuple[int, int]:
+    return int(stamp.sec), int(stamp.nanosec)
+
+
+def stamp_seconds(stamp: Time) -> float:
+    return stamp.sec + stamp.nanosec * 1e-9

@@ -1,0 +1,79 @@
+"""The ``plan_status`` document: what happened to one planning request, as JSON.
+
+The engine's :class:`~sepso_planner.status.PlanStatus` codes (0-4) are kept;
+the node adds codes for requests it could not hand to the engine (10+) and
+for its own life cycle (20+), like Nav2's numbered planner error codes.
+Pure Python: tests and tools read it without ROS.
+"""
+
+from __future__ import annotations
+
+import enum
+import json
+import math
+
+from sepso_planner.status import PlanResult, PlanStatus
+
+SCHEMA = "sepso_planner/PlanStatus"
+VERSION = 1
+
+
+class NodeStatus(enum.IntEnum):
+    """Outcomes decided by the node before or instead of planning."""
+
+    NO_START = 10
+    NO_GOAL = 11
+    NO_OBSTACLES = 12
+    WRONG_FRAME = 13
+    INVALID_OBSTACLES = 14
+    WARMING_UP = 20
+    READY = 21
+
+
+def _finite_or_none(value: float) -> float | None:
+    return value if math.isfinite(value) else None
+
+
+def document(code: enum.IntEnum, stamp: tuple[int, int] | None, message: str = "", **fields) -> str:
+    """A status document with ``code`` for the frame stamped ``stamp`` (sec, nanosec)."""
+    doc = {
+        "schema": SCHEMA,
+        "version": VERSION,
+        "status": code.name,
+        "code": int(code),
+        "message": message,
+        "frame_stamp": None if stamp is None else {"sec": stamp[0], "nanosec": stamp[1]},
+    }
+    doc.update(fields)
+    return json.dumps(doc, allow_nan=False)
+
+
+def result_document(result: PlanResult, stamp: tuple[int, int], published: bool) -> str:
+    """The document for an engine answer; ``published`` says whether a path went out on ``plan``."""
+    return document(
+        result.status,
+        stamp,
+        result.message,
+        iterations=result.iterations,
+        plan_time_ms=round(result.elapsed_s * 1e3, 3),
+        length_m=_finite_or_none(result.length),
+        collision_free=result.collision_free,
+        truncated=result.truncated,
+        path_published=published,
+    )
+
+
+def parse(text: str) -> dict:
+    """Read a status document back (for tests, the demo and the sim's lockstep)."""
+    doc = json.loads(text)
+    if doc.get("schema") != SCHEMA:
+        raise ValueError(f"not a {SCHEMA} document")
+    return doc
+
+
+def is_final(doc: dict) -> bool:
+    """Whether the document closes a frame (a plan was made or refused), not a life-cycle notice."""
+    return doc["code"] < NodeStatus.WARMING_UP
+
+
+__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final"]

@@ -1,0 +1,240 @@
+"""``planner``: SEPSO in a ROS 2 graph, one plan per obstacle frame.
+
+Topics (relative names):
+  in  ``obstacles`` (std_msgs/String, sepso_msgs_json ObstacleArray),
+      ``start``, ``goal`` (geometry_msgs/PoseStamped; remap ``goal:=goal_pose``
+      to take RViz's 2D Goal Pose tool);
+  out ``plan`` (nav_msgs/Path, stamped with the obstacle frame's stamp),
+      ``plan_markers`` (MarkerArray), ``plan_status`` (std_msgs/String JSON,
+      see :mod:`.plan_report`), ``/diagnostics`` (DiagnosticArray).
+Event-driven by default: each new obstacle frame is planned once its start
+and goal of the same stamp are in (or ``sync_timeout_s`` has passed).  Every
+subscription keeps depth 1, so a frame that arrives while planning replaces
+the one before it: stale frames are skipped, never queued.
+"""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Header, String
+from visualization_msgs.msg import MarkerArray
+from diagnostic_msgs.msg import DiagnosticArray
+
+import sepso_msgs_json
+from sepso_planner.planner import Planner
+from sepso_planner.scene import Scene, edge_capacity_for
+
+from . import plan_report
+from . import planner_params as pp
+from .conversions import path_message, pose_xy, stamp_tuple
+from .diagnostics import PlanStatistics, diagnostic_array
+from .markers import plan_markers
+from .parameters import accept, declare, refuse, values_after
+from .plan_report import NodeStatus
+from .qos import DIAGNOSTICS_QOS, GOAL_QOS, STATE_QOS
+from .spin import run_node
+
+# A late subscriber to plan_status still learns the node's latest state (e.g. READY).
+STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class PlannerNode(Node):
+    """Adapter between topics and :class:`sepso_planner.planner.Planner`."""
+
+    def __init__(self, **kwargs):
+        super().__init__("planner", **kwargs)
+        self._p = declare(self, pp.PARAMS)
+        pp.validate(self._p)
+        self._stats = PlanStatistics()
+        self._scene_msg = None  # last good ObstacleArray
+        self._pending: Header | None = None  # obstacle frame waiting to be planned
+        self._previous_frame: tuple[int, int] | None = None
+        self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
+        self._start: PoseStamped | None = None
+        self._goal: PoseStamped | None = None
+        self._sync_timer = None
+        self._rebuild_needed = self._reconfigure_needed = False
+        self._pub_plan = self.create_publisher(Path, "plan", STATE_QOS)
+        self._pub_markers = self.create_publisher(MarkerArray, "plan_markers", STATE_QOS)
+        self._pub_status = self.create_publisher(String, "plan_status", STATUS_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
+        self._planner = self._build_planner()
+        self.create_subscription(String, "obstacles", self._on_obstacles, STATE_QOS)
+        self.create_subscription(PoseStamped, "start", self._on_start, STATE_QOS)
+        self.create_subscription(PoseStamped, "goal", self._on_goal, GOAL_QOS)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+        self._diag_timer = self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics)
+        self._plan_timer = self._make_plan_timer()
+        self._status(NodeStatus.READY, None, f"ready on {self._planner.device} after {self._stats.warmup_s:.1f} s warm-up")
+        self.get_logger().info(f"ready: {self._planner.config.groups}x{self._planner.config.particles} particles "
+                               f"on {self._planner.device}, warm-up {self._stats.warmup_s:.1f} s")
+
+    # -- engine --------------------------------------------------------------
+
+    def _build_planner(self, capacity: int | None = None) -> Planner:
+        """A new engine from the current parameters, compiled and warmed up before it is used."""
+        values = dict(self._p, edge_capacity=max(capacity or 0, self._p["edge_capacity"]))
+        planner = Planner(pp.engine_config(values), pp.load_hyper(values))
+        self._stats.warmup_s = planner.warmup(Scene((), pp.bounds(values)))
+        return planner
+
+    def _validate(self, changes: list[Parameter]):
+        try:
+            pp.validate(values_after(self, pp.PARAMS, changes))
+        except ValueError as exc:
+            return refuse(str(exc))
+        return accept()
+
+    def _apply(self, changes: list[Parameter]) -> None:
+        """Take validated changes; the engine itself is rebuilt or reconfigured before the next plan."""
+        self._p = values_after(self, pp.PARAMS, changes)
+        names = {p.name for p in changes}
+        self._rebuild_needed |= bool(names & pp.REBUILD)
+        self._reconfigure_needed = True
+        if "plan_rate_hz" in names:
+            if self._plan_timer is not None:
+                self._plan_timer.cancel()
+            self._plan_timer = self._make_plan_timer()
+
+    def _engine_for(self, scene: Scene) -> Planner:
+        """The engine to plan ``scene`` with, rebuilt if parameters or the edge count require it."""
+        capacity = self._planner.config.edge_capacity
+        if scene.num_edges > capacity:
+            self.get_logger().warning(f"{scene.num_edges} obstacle edges exceed the compiled capacity {capacity}; recompiling")
+            self._planner = self._build_planner(edge_capacity_for(scene.num_edges))
+            self._rebuild_needed = False
+        elif self._rebuild_needed:
+            self.get_logger().info("parameters changed: rebuilding the planner")
+            self._planner = self._build_planner()
+            self._rebuild_needed = False
+        elif self._reconfigure_needed:
+            self._planner.config = pp.engine_config(dict(self._p, edge_capacity=capacity))
+        self._reconfigure_needed = False
+        return self._planner
+
+    # -- inputs --------------------------------------------------------------
+
+    def _on_obstacles(self, msg: String) -> None:
+        try:
+            array = sepso_msgs_json.decode(msg.data, expected_frame=self._p["frame_id"])
+            sepso_msgs_json.to_scene(array, pp.bounds(self._p), self._p["robot_radius"])
+        except sepso_msgs_json.ObstacleMessageError as exc:
+            self._refuse_obstacles(exc)
+            return
+        header = Header(frame_id=array.header.frame_id)
+        header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
+        self._scene_msg = array
+        if self._p["plan_rate_hz"] == 0.0 and stamp_tuple(header.stamp) != self._answered:
+            self._pending = header
+            self._try_plan()
+
+    def _refuse_obstacles(self, exc: sepso_msgs_json.ObstacleMessageError) -> None:
+        """Count and log a bad obstacle message; the last good scene stays in use."""
+        self._stats.invalid_messages += 1
+        wrong_frame = exc.field == "header.frame_id"
+        self.get_logger().warning(f"obstacle message refused ({self._stats.invalid_messages} so far): {exc}",
+                                  throttle_duration_sec=5.0)
+        code = NodeStatus.WRONG_FRAME if wrong_frame else NodeStatus.INVALID_OBSTACLES
+        self._status(code, None, str(exc), invalid_messages=self._stats.invalid_messages)
+
+    def _on_start(self, msg: PoseStamped) -> None:
+        self._start = msg
+        self._try_plan()
+
+    def _on_goal(self, msg: PoseStamped) -> None:
+        self._goal = msg
+        self._try_plan()
+
+    def _streaming_behind(self, pose: PoseStamped | None, frame: tuple[int, int]) -> bool:
+        """Whether ``pose`` travels with the frames (stamped like the last one) but this frame's has not come yet."""
+        if pose is None:
+            return self._previous_frame is None
+        stamp = stamp_tuple(pose.header.stamp)
+        streaming = self._previous_frame is None or stamp >= self._previous_frame
+        return streaming and stamp < frame
+
+    def _try_plan(self, force: bool = False) -> None:
+        """Plan the pending frame once its start and goal are in, or when ``force`` (sync timeout)."""
+        if self._pending is None:
+            return
+        frame = stamp_tuple(self._pending.stamp)
+        waiting = self._streaming_behind(self._start, frame) or self._streaming_behind(self._goal, frame)
+        if waiting and not force:
+            if self._sync_timer is None:
+                self._sync_timer = self.create_timer(self._p["sync_timeout_s"], self._on_sync_timeout)
+            return
+        header, self._pending = self._pending, None
+        self._cancel_sync_timer()
+        self._previous_frame = frame
+        self._plan(header)
+
+    def _on_sync_timeout(self) -> None:
+        self._cancel_sync_timer()
+        self._try_plan(force=True)
+
+    def _cancel_sync_timer(self) -> None:
+        if self._sync_timer is not None:
+            self._sync_timer.cancel()
+            self.destroy_timer(self._sync_timer)
+            self._sync_timer = None
+
+    def _make_plan_timer(self):
+        rate = self._p["plan_rate_hz"]
+        return self.create_timer(1.0 / rate, self._on_plan_timer) if rate > 0 else None
+
+    def _on_plan_timer(self) -> None:
+        if self._scene_msg is None:
+            self._status(NodeStatus.NO_OBSTACLES, None, "no obstacle message received yet")
+            return
+        stamp = self._scene_msg.header.stamp
+        header = Header(frame_id=self._scene_msg.header.frame_id)
+        header.stamp.sec, header.stamp.nanosec = stamp.sec, stamp.nanosec
+        self._plan(header)
+
+    # -- planning ------------------------------------------------------------
+
+    def _plan(self, header: Header) -> None:
+        """Plan on the latest good scene, start and goal; publish the path (if free) and its status."""
+        frame = stamp_tuple(header.stamp)
+        if self._start is None or self._goal is None:
+            code = NodeStatus.NO_START if self._start is None else NodeStatus.NO_GOAL
+            self._answer(code, frame, f"no {code.name[3:].lower()} received yet")
+            return
+        frame_ids = {self._start.header.frame_id, self._goal.header.frame_id} - {"", self._p["frame_id"]}
+        if frame_ids:
+            self._answer(NodeStatus.WRONG_FRAME, frame, f"start/goal in {sorted(frame_ids)}, expected '{self._p['frame_id']}'")
+            return
+        scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), self._p["robot_radius"])
+        result = self._engine_for(scene).plan(scene, pose_xy(self._start), pose_xy(self._goal))
+        published = result.collision_free
+        if published:
+            self._pub_plan.publish(path_message(result.waypoints, header))
+            if self._p["publish_markers"]:
+                self._pub_markers.publish(plan_markers(result.waypoints, header, True))
+        self._stats.record(result)
+        self._answered = frame
+        self._pub_status.publish(String(data=plan_report.result_document(result, frame, published)))
+
+    def _answer(self, code: NodeStatus, frame: tuple[int, int], message: str) -> None:
+        self._answered = frame
+        self._status(code, frame, message)
+
+    def _status(self, code, frame, message: str, **fields) -> None:
+        self._pub_status.publish(String(data=plan_report.document(code, frame, message, **fields)))
+
+    def _publish_diagnostics(self) -> None:
+        self._pub_diag.publish(diagnostic_array(self._stats, self.get_clock().now().to_msg(), self.get_fully_qualified_name()))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(PlannerNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,100 @@
+"""The planner node's parameters and how they map onto the engine (no rclpy here beyond the spec table).
+
+Values are validated as a whole, so the parameter callback can refuse a bad
+change with the engine's own reason, and the node can tell whether a change
+needs a new engine (shapes, device, compiled constants) or just a new config.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from sepso_planner import hyperparams
+from sepso_planner.config import PlannerConfig
+from sepso_planner.hyperparams import HyperParams
+from sepso_planner.scene import Bounds
+
+from .parameters import ParamSpec
+
+DEFAULT_HYPERPARAMS = "paper_sepso_path"
+
+PARAMS = (
+    ParamSpec("groups", 8, "G: swarm groups, one hyper-parameter row each", (1, 256)),
+    ParamSpec("particles", 170, "N: particles per group", (1, 100000)),
+    ParamSpec("waypoints", 8, "W: free waypoints between start and goal", (1, 256)),
+    ParamSpec("max_iterations", 0, "Iteration budget per plan (0: 50 with AT, 30 without)", (0, 100000)),
+    ParamSpec("gamma", 0.25, "PI: fraction of each group seeded around the previous path", (0.0, 1.0)),
+    ParamSpec("pi_interval", 0.5, "PI: seed half-width as a fraction of range / (W + 1)", (0.0, 10.0)),
+    ParamSpec("truncation_window", 20, "AT: TW, iterations over which the best fitness must settle", (1, 10000)),
+    ParamSpec("delta", 0.10, "AT: std of the best fitness (m) below which a plan stops", (0.0, 1000.0)),
+    ParamSpec("min_iterations", 5, "AT never stops a plan before this many iterations", (1, 100000)),
+    ParamSpec("alpha", 0.30, "Penalty weight of a crossing, metres (fitness = length + alpha·Q^beta)", (0.0, 1e6)),
+    ParamSpec("beta", 4.0, "Penalty exponent", (0.0, 16.0)),
+    ParamSpec("robot_radius", 0.0, "Clearance: obstacles are inflated by this radius, metres", (0.0, 100.0)),
+    ParamSpec("use_pi", True, "Priori initialisation from the previous frame's path"),
+    ParamSpec("use_at", True, "Auto truncation"),
+    ParamSpec("shortcut", True, "String-pull the returned path over its own points"),
+    ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
+    ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
+    ParamSpec("compile", True, "torch.compile the iteration (warm-up at start, then fast)"),
+    ParamSpec("edge_capacity", 64, "Obstacle edges the compiled kernel is sized for (grows, with a recompile, if exceeded)", (1, 1 << 20)),
+    ParamSpec("hyperparams_file", "", f"Hyper-parameter YAML: a path or a shipped set name (empty: {DEFAULT_HYPERPARAMS})"),
+    ParamSpec("bounds", [0.05, 0.05, 3.60, 3.60], "Planning area [xmin, ymin, xmax, ymax] in frame_id, metres"),
+    ParamSpec("frame_id", "map", "Frame the obstacles, start and goal must be in; the plan is published in it"),
+    ParamSpec("plan_rate_hz", 0.0, "0: plan on every new obstacle frame; > 0: plan on a timer at this rate", (0.0, 1000.0)),
+    ParamSpec("sync_timeout_s", 0.05, "How long a frame waits for its start and goal (same stamp) before planning anyway", (0.0, 10.0)),
+    ParamSpec("publish_markers", True, "Publish plan_markers for RViz"),
+    ParamSpec("diagnostics_period_s", 1.0, "Period of /diagnostics", (0.05, 60.0)),
+)
+
+# Changing one of these needs a new engine (new tensors shapes, device or compiled constants).
+REBUILD = {"groups", "particles", "waypoints", "device", "seed", "compile", "edge_capacity",
+           "hyperparams_file", "alpha", "beta", "robot_radius"}
+
+
+def engine_config(values: dict) -> PlannerConfig:
+    """The engine configuration the parameter values describe; ``ValueError`` says what is wrong."""
+    return PlannerConfig(
+        groups=values["groups"], particles=values["particles"], waypoints=values["waypoints"],
+        max_iterations=values["max_iterations"] or None, gamma=values["gamma"], pi_interval=values["pi_interval"],
+        truncation_window=values["truncation_window"], delta=values["delta"], min_iterations=values["min_iterations"],
+        alpha=values["alpha"], beta=values["beta"], use_pi=values["use_pi"], use_at=values["use_at"],
+        shortcut=values["shortcut"], device=values["device"], seed=values["seed"], compile=values["compile"],
+        edge_capacity=values["edge_capacity"],
+    )
+
+
+def hyperparams_path(value: str) -> Path:
+    """Resolve ``hyperparams_file``: empty for the default, a shipped set name, or a file path."""
+    if not value:
+        return hyperparams.shipped(DEFAULT_HYPERPARAMS)
+    path = Path(value).expanduser()
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        return path
+    return hyperparams.shipped(value)
+
+
+def load_hyper(values: dict) -> HyperParams:
+    """The hyper-parameter set for ``values``, checked against its group count."""
+    try:
+        return hyperparams.load(hyperparams_path(values["hyperparams_file"]), expect_groups=values["groups"])
+    except FileNotFoundError as exc:
+        raise ValueError(str(exc)) from exc
+
+
+def bounds(values: dict) -> Bounds:
+    """The planning area; ``ValueError`` unless it is four finite numbers with min < max."""
+    b = list(values["bounds"])
+    if len(b) != 4 or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in b):
+        raise ValueError(f"bounds must be four finite numbers [xmin, ymin, xmax, ymax], got {b}")
+    return Bounds(*map(float, b))
+
+
+def validate(values: dict) -> None:
+    """Raise ``ValueError`` with a reason if ``values`` cannot configure a planner."""
+    engine_config(values)
+    load_hyper(values)
+    bounds(values)
+    if not values["frame_id"]:
+        raise ValueError("frame_id must not be empty")

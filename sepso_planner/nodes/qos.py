@@ -1,0 +1,24 @@
+"""QoS profiles shared by the nodes.
+
+Every stream here is *state*, not history: a planner wants the newest
+obstacles, start and goal, and a late plan is worth less than the next one.
+So each topic keeps only the last message (depth 1) and is reliable, so a
+lockstep benchmark never loses the one plan it waits for.  Durability is
+volatile: a subscriber that joins late gets the next frame, which in a moving
+scene comes within one period anyway (the sim republishes while it waits).
+"""
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+STATE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
+
+# RViz's "2D Goal Pose" tool publishes reliable, volatile, depth 10: compatible.
+GOAL_QOS = STATE_QOS
+
+# /diagnostics is an aggregate topic with many publishers; keep a few.
+DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)

@@ -1,0 +1,35 @@
+"""The Jazzy ``main()`` pattern shared by every node: init, spin, clean exit on SIGINT and SIGTERM."""
+
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+
+
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Build a node with ``make_node`` and spin it until interrupted; returns the exit code.
+
+    SIGINT raises ``KeyboardInterrupt`` and SIGTERM (rclpy's signal handler)
+    ``ExternalShutdownException``: both are a normal stop, exit code 0.  A
+    ``ValueError`` raised while building the node (a bad parameter or scenario
+    file) is printed as one line and gives exit code 2.
+    """
+    rclpy.init(args=sys.argv if args is None else args)
+    node = None
+    try:
+        node = make_node()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0

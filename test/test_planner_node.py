@@ -1,0 +1,229 @@
+"""The planner node in a ROS graph: it plans valid input, survives bad input, and takes parameters."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import pytest
+import yaml
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path as PathMsg
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from std_msgs.msg import Header, String
+from diagnostic_msgs.msg import DiagnosticArray
+
+import sepso_msgs_json
+from sepso_planner.demo.recorder import STATUS_QOS
+from sepso_planner.nodes import plan_report
+from sepso_planner.nodes.conversions import path_points, pose_stamped
+from sepso_planner.nodes.planner_node import PlannerNode
+from sepso_planner.nodes.planner_params import PARAMS
+from sepso_planner.nodes.qos import STATE_QOS
+from sepso_planner.scene import Obstacle
+
+from ros_graph import Graph
+
+REPO = Path(__file__).resolve().parents[1]
+FAST = [  # small, eager swarm: the graph is under test here, not the engine's speed
+    Parameter("particles", value=24), Parameter("compile", value=False), Parameter("device", value="cpu"),
+    Parameter("bounds", value=[0.0, 0.0, 4.0, 4.0]),
+]
+BOX = Obstacle("box", ((1.6, 1.6), (2.4, 1.6), (2.4, 2.4), (1.6, 2.4)), (0.01, 0.0))
+
+
+class Client(Node):
+    """Plays the sim's part: publishes frames, records what the planner answers."""
+
+    def __init__(self, **kwargs):
+        super().__init__("client", **kwargs)
+        self.obstacles = self.create_publisher(String, "obstacles", STATE_QOS)
+        self.start = self.create_publisher(PoseStamped, "start", STATE_QOS)
+        self.goal = self.create_publisher(PoseStamped, "goal", STATE_QOS)
+        self.plans, self.statuses, self.diagnostics = [], [], []
+        self.create_subscription(PathMsg, "plan", self.plans.append, STATE_QOS)
+        self.create_subscription(String, "plan_status", lambda m: self.statuses.append(plan_report.parse(m.data)), STATUS_QOS)
+        self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
+        self._sec = 0
+
+    def send(self, start=(0.5, 0.5), goal=(3.5, 3.5), obstacles=(BOX,), frame_id="map", raw: str | None = None):
+        """Publish one frame with a fresh stamp; returns the stamp (sec, nanosec)."""
+        self._sec += 1
+        header = Header(frame_id="map")
+        header.stamp.sec = self._sec
+        self.start.publish(pose_stamped(*start, header))
+        self.goal.publish(pose_stamped(*goal, header))
+        stamp = sepso_msgs_json.Stamp(self._sec, 0)
+        text = raw if raw is not None else sepso_msgs_json.encode(sepso_msgs_json.from_obstacles(obstacles, stamp, frame_id))
+        self.obstacles.publish(String(data=text))
+        return (self._sec, 0)
+
+    def final_status(self, stamp):
+        for doc in reversed(self.statuses):
+            fs = doc.get("frame_stamp")
+            if fs and (fs["sec"], fs["nanosec"]) == stamp and plan_report.is_final(doc):
+                return doc
+        return None
+
+    def connected(self) -> bool:
+        return self.obstacles.get_subscription_count() > 0 and self.count_publishers("plan") > 0
+
+
+@pytest.fixture
+def graph():
+    g = Graph()
+    planner = g.add(PlannerNode(context=g.context, parameter_overrides=FAST))
+    client = g.add(Client(context=g.context))
+    assert g.spin_until(client.connected, timeout=10.0)
+    yield g, planner, client
+    g.close()
+
+
+def send_and_wait(g, client, **frame):
+    stamp = client.send(**frame)
+    assert g.spin_until(lambda: client.final_status(stamp) is not None, timeout=15.0), f"no status for {frame}"
+    return stamp, client.final_status(stamp)
+
+
+def test_a_frame_gets_a_stamped_path_from_start_to_goal_and_a_status(graph):
+    g, _, client = graph
+    stamp, status = send_and_wait(g, client)
+    assert status["status"] == "OK" and status["path_published"] and status["collision_free"]
+    assert g.spin_until(lambda: client.plans, timeout=5.0)
+    path = client.plans[-1]
+    assert (path.header.stamp.sec, path.header.stamp.nanosec) == stamp and path.header.frame_id == "map"
+    points = path_points(path)
+    assert tuple(points[0]) == pytest.approx((0.5, 0.5)) and tuple(points[-1]) == pytest.approx((3.5, 3.5))
+    q = path.poses[0].pose.orientation  # the first pose faces along the first segment
+    heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(heading, abs=1e-6)
+    assert status["iterations"] > 0 and status["plan_time_ms"] > 0 and status["length_m"] > 4.2
+
+
+def test_diagnostics_report_rate_and_plan_times(graph):
+    g, _, client = graph
+    send_and_wait(g, client)
+    assert g.spin_until(lambda: any(s.values for d in client.diagnostics for s in d.status), timeout=5.0)
+    values = {kv.key: kv.value for kv in client.diagnostics[-1].status[0].values}
+    assert {"rate_hz", "mean_ms", "p99_ms", "collision_free_ratio", "plans"} <= set(values)
+    assert int(values["plans"]) >= 1
+
+
+@pytest.mark.parametrize(
+    "raw, reason",
+    [
+        ("not json at all", "INVALID_OBSTACLES"),
+        ('{"schema": "sepso_msgs_json/ObstacleArray", "version": 1, "header": {"stamp": {"sec": 1, "nanosec": 0}, '
+         '"frame_id": "map"}, "obstacles": [{"id": "a", "polygon": [[NaN, 0], [1, 0], [1, 1]], "velocity": [0, 0], '
+         '"static": true}]}', "INVALID_OBSTACLES"),
+        ("[" * 100000 + "]" * 100000, "INVALID_OBSTACLES"),  # oversized and deeply nested
+    ],
+    ids=["garbage", "nan", "oversized"],
+)
+def test_bad_obstacle_messages_are_refused_and_the_last_good_scene_is_kept(graph, raw, reason):
+    g, planner, client = graph
+    send_and_wait(g, client)  # a good scene first
+    before = len(client.statuses)
+    client.send(raw=raw)
+    assert g.spin_until(lambda: any(d["status"] == reason for d in client.statuses[before:]), timeout=15.0)
+    assert planner._stats.invalid_messages == 1
+    # the next good frame is planned as usual: the node is alive and its state intact
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
+
+
+def test_a_frame_in_another_frame_id_is_refused_with_a_status(graph):
+    g, _, client = graph
+    before = len(client.statuses)
+    client.send(frame_id="odom")
+    assert g.spin_until(lambda: any(d["status"] == "WRONG_FRAME" for d in client.statuses[before:]), timeout=15.0)
+    assert not client.plans
+
+
+@pytest.mark.parametrize(
+    "start, goal, code",
+    [
+        ((0.5, 0.5), (2.0, 2.0), "GOAL_IN_COLLISION"),
+        ((2.0, 2.0), (3.5, 3.5), "START_IN_COLLISION"),
+        ((0.5, 0.5), (5.0, 3.5), "OUT_OF_BOUNDS"),
+        ((0.5, math.nan), (3.5, 3.5), "OUT_OF_BOUNDS"),
+    ],
+)
+def test_bad_start_or_goal_gives_that_status_and_no_path(graph, start, goal, code):
+    g, _, client = graph
+    _, status = send_and_wait(g, client, start=start, goal=goal)
+    assert status["status"] == code and not status["path_published"]
+    assert not client.plans
+    _, status = send_and_wait(g, client)  # and planning goes on
+    assert status["status"] == "OK"
+
+
+def test_no_goal_yet_means_no_plan_and_a_status_saying_so():
+    g = Graph()
+    try:
+        g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("sync_timeout_s", value=0.01)]))
+        client = g.add(Client(context=g.context))
+        assert g.spin_until(client.connected, timeout=10.0)
+        stamp = (1, 0)
+        text = sepso_msgs_json.encode(sepso_msgs_json.from_obstacles((BOX,), sepso_msgs_json.Stamp(*stamp), "map"))
+        client.obstacles.publish(String(data=text))
+        assert g.spin_until(lambda: client.final_status(stamp) is not None, timeout=5.0)
+        assert client.final_status(stamp)["status"] == "NO_START" and not client.plans
+    finally:
+        g.close()
+
+
+def test_ready_status_is_published_after_warm_up(graph):
+    g, _, client = graph
+    assert g.spin_until(lambda: any(d["status"] == "READY" for d in client.statuses), timeout=5.0)
+
+
+# -- parameters ------------------------------------------------------------------
+
+
+def test_shipped_yaml_equals_the_declared_defaults():
+    shipped = yaml.safe_load((REPO / "config" / "planner.yaml").read_text())["planner"]["ros__parameters"]
+    assert shipped == {s.name: s.default for s in PARAMS}
+
+
+def test_parameters_load_from_a_params_file(tmp_path):
+    params = yaml.safe_load((REPO / "config" / "planner.yaml").read_text())
+    params["planner"]["ros__parameters"].update(particles=20, compile=False, delta=0.25, device="cpu")
+    path = tmp_path / "planner.yaml"
+    path.write_text(yaml.safe_dump(params))
+    g = Graph(args=["--ros-args", "--params-file", str(path)])
+    try:
+        node = g.add(PlannerNode(context=g.context))
+        assert node.get_parameter("particles").value == 20 and node.get_parameter("delta").value == 0.25
+        assert node._planner.config.particles == 20 and node._planner.config.delta == 0.25
+    finally:
+        g.close()
+
+
+def test_a_valid_runtime_change_takes_effect_before_the_next_plan(graph):
+    g, planner, client = graph
+    result = planner.set_parameters([Parameter("delta", value=0.3), Parameter("particles", value=16)])
+    assert all(r.successful for r in result)
+    send_and_wait(g, client)
+    assert planner._planner.config.delta == 0.3 and planner._planner.config.particles == 16
+
+
+@pytest.mark.parametrize(
+    "name, value, reason",
+    [
+        ("groups", 4, "8 groups"),
+        ("bounds", [0.0, 0.0, 1.0], "bounds"),
+        ("bounds", [1.0, 0.0, 0.0, 1.0], "empty"),
+        ("device", "tpu", "device"),
+        ("hyperparams_file", "no_such_set", "no_such_set"),
+        ("particles", 0, "particles"),
+    ],
+)
+def test_an_invalid_runtime_change_is_refused_with_a_reason(graph, name, value, reason):
+    _, planner, _ = graph
+    before = planner.get_parameter(name).value
+    (result,) = planner.set_parameters([Parameter(name, value=value)])
+    assert not result.successful and reason in result.reason
+    assert planner.get_parameter(name).value == before
