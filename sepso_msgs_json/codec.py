@@ -1,0 +1,267 @@
+"""JSON text <-> ``ObstacleArray``, with every check the format promises.
+
+``decode`` reads untrusted text: whatever is wrong with it, the only exception
+is ``ObstacleMessageError`` naming the field and the reason, and what it
+returns converts to an engine ``Scene``.  ``encode`` makes the same checks
+before writing, so its output always decodes.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+import reprlib
+
+from sepso_planner import scene
+
+from .convert import to_engine_obstacle
+from .types import NANOSECONDS_PER_SECOND, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
+
+SCHEMA_NAME = "sepso_msgs_json/ObstacleArray"
+VERSION = 1
+
+MAX_DOCUMENT_BYTES = 1 << 20  # 1 MiB of UTF-8: a few thousand obstacles, far below DDS limits
+MAX_OBSTACLES = scene.MAX_OBSTACLES
+MAX_VERTICES = scene.MAX_VERTICES
+MAX_COORDINATE = scene.MAX_COORDINATE  # |coordinate| in m and |velocity| in m/s
+MAX_NAME_LENGTH = 128  # ids and frame ids
+MAX_SEC = 2**31 - 1  # builtin_interfaces/Time.sec is an int32
+
+NAME_CHARACTERS = "letters, digits and _ . : / -"
+_NOT_A_NAME_CHARACTER = re.compile(r"[^A-Za-z0-9_.:/-]")  # the schema's pattern too
+
+ROOT_FIELDS = ("schema", "version", "header", "obstacles")
+HEADER_FIELDS = ("stamp", "frame_id")
+STAMP_FIELDS = ("sec", "nanosec")
+OBSTACLE_FIELDS = ("id", "polygon", "velocity", "static")
+
+_short = reprlib.repr  # bounded, for values quoted in messages
+
+
+def decode(text: str | bytes, expected_frame: str | None = None) -> ObstacleArray:
+    """The obstacle array in ``text``; with ``expected_frame``, its frame must be that one."""
+    array = _read_array(_load(text))
+    if expected_frame is not None and array.header.frame_id != expected_frame:
+        raise ObstacleMessageError(
+            "header.frame_id", f"frame {array.header.frame_id!r} is not the expected {expected_frame!r}")
+    return array
+
+
+def encode(array: ObstacleArray) -> str:
+    """Compact ASCII JSON of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
+    doc = _document(array)
+    _read_array(doc)
+    text = json.dumps(doc, allow_nan=False, separators=(",", ":"))
+    _check_size(len(text))
+    return text
+
+
+def _document(array: ObstacleArray) -> dict:
+    """``array`` as JSON data."""
+    stamp = array.header.stamp
+    return {
+        "schema": SCHEMA_NAME,
+        "version": VERSION,
+        "header": {"stamp": {"sec": stamp.sec, "nanosec": stamp.nanosec}, "frame_id": array.header.frame_id},
+        "obstacles": [
+            {"id": o.id, "polygon": [list(p) for p in o.polygon], "velocity": list(o.velocity), "static": o.static}
+            for o in array.obstacles
+        ],
+    }
+
+
+# --- text to JSON data -------------------------------------------------------
+
+
+def _load(text) -> object:
+    """Parse ``text`` (str, or UTF-8 bytes) as one JSON value, refusing ambiguous objects."""
+    if isinstance(text, bytes):
+        _check_size(len(text))
+        try:
+            text = text.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            raise ObstacleMessageError("", f"not UTF-8 text: {exc.reason} at byte {exc.start}") from None
+    elif isinstance(text, str):
+        _check_size(len(text))  # characters <= bytes: refuses huge text before encoding it
+        _check_size(len(text.encode("utf-8", "surrogatepass")))
+    else:
+        raise ObstacleMessageError("", f"expected str or bytes, got {type(text).__name__}")
+    try:
+        return json.loads(text, object_pairs_hook=_unique_keys)
+    except RecursionError:
+        raise ObstacleMessageError("", "not JSON: nested too deeply") from None
+    except ObstacleMessageError:
+        raise
+    except ValueError as exc:  # JSONDecodeError, or an integer with too many digits
+        raise ObstacleMessageError("", f"not JSON: {exc}") from None
+
+
+def _check_size(size: int) -> None:
+    if size > MAX_DOCUMENT_BYTES:
+        raise ObstacleMessageError("", f"document is {size} bytes, at most {MAX_DOCUMENT_BYTES} are allowed")
+
+
+def _unique_keys(pairs: list) -> dict:
+    """An object from its key/value pairs; a repeated key (read differently by other parsers) is an error."""
+    obj = dict(pairs)
+    if len(obj) == len(pairs):
+        return obj
+    seen = set()
+    for key, _ in pairs:
+        if key in seen:
+            raise ObstacleMessageError("", f"key {_short(key)} repeated in an object")
+        seen.add(key)
+
+
+# --- JSON data to typed values ----------------------------------------------
+
+
+def _read_array(doc) -> ObstacleArray:
+    if not isinstance(doc, dict):
+        raise ObstacleMessageError("", f"expected an object, got {_kind(doc)}")
+    _check_identity(doc)
+    _fields(doc, "", ROOT_FIELDS)
+    return ObstacleArray(_read_header(doc["header"]), _read_obstacles(doc["obstacles"]))
+
+
+def _check_identity(doc: dict) -> None:
+    """Schema name and version come first: a later version may change every other field."""
+    for key in ("schema", "version"):
+        if key not in doc:
+            raise ObstacleMessageError(key, "missing")
+    if doc["schema"] != SCHEMA_NAME:
+        raise ObstacleMessageError("schema", f"expected {SCHEMA_NAME!r}, got {_short(doc['schema'])}")
+    version = doc["version"]
+    _check_number(version, "version", "an integer")
+    if version != VERSION:
+        raise ObstacleMessageError("version", f"unsupported version {_short(version)}; this decoder reads {VERSION}")
+
+
+def _read_header(value) -> Header:
+    _fields(value, "header", HEADER_FIELDS)
+    stamp = _fields(value["stamp"], "header.stamp", STAMP_FIELDS)
+    sec = _integer(stamp["sec"], "header.stamp.sec", MAX_SEC)
+    nanosec = _integer(stamp["nanosec"], "header.stamp.nanosec", NANOSECONDS_PER_SECOND - 1)
+    return Header(Stamp(sec, nanosec), _name(value["frame_id"], "header.frame_id"))
+
+
+def _read_obstacles(value) -> tuple[ObstacleMsg, ...]:
+    _check_list(value, "obstacles", 0, MAX_OBSTACLES, "obstacles")
+    first_index: dict[str, int] = {}
+    obstacles = []
+    for i, item in enumerate(value):
+        field = f"obstacles[{i}]"
+        obstacle = _read_obstacle(item, field)
+        if obstacle.id in first_index:
+            raise ObstacleMessageError(
+                f"{field}.id", f"duplicate id {obstacle.id!r} (first at obstacles[{first_index[obstacle.id]}])")
+        first_index[obstacle.id] = i
+        obstacles.append(obstacle)
+    return tuple(obstacles)
+
+
+def _read_obstacle(value, field: str) -> ObstacleMsg:
+    _fields(value, field, OBSTACLE_FIELDS)
+    obstacle = ObstacleMsg(
+        id=_name(value["id"], f"{field}.id"),
+        polygon=_polygon(value["polygon"], f"{field}.polygon"),
+        velocity=_vector(value["velocity"], f"{field}.velocity"),
+        static=_boolean(value["static"], f"{field}.static"),
+    )
+    if obstacle.static and obstacle.velocity != (0.0, 0.0):
+        raise ObstacleMessageError(f"{field}.velocity", "a static obstacle must have velocity [0, 0]")
+    to_engine_obstacle(obstacle, f"{field}.polygon")  # zero area, crossing edges
+    return obstacle
+
+
+# --- single values -----------------------------------------------------------
+
+
+def _fields(value, field: str, names: tuple[str, ...]) -> dict:
+    """``value`` as an object with exactly the fields ``names``."""
+    if not isinstance(value, dict):
+        raise ObstacleMessageError(field, f"expected an object, got {_kind(value)}")
+    for name in names:
+        if name not in value:
+            raise ObstacleMessageError(_join(field, name), "missing")
+    for name in value:
+        if name not in names:
+            raise ObstacleMessageError(_join(field, name), f"unknown field; allowed are {', '.join(names)}")
+    return value
+
+
+def _check_list(value, field: str, least: int, most: int, what: str) -> None:
+    if not isinstance(value, list):
+        raise ObstacleMessageError(field, f"expected an array, got {_kind(value)}")
+    if len(value) < least:
+        raise ObstacleMessageError(field, f"has {len(value)} {what}, at least {least} are needed")
+    if len(value) > most:
+        raise ObstacleMessageError(field, f"has {len(value)} {what}, at most {most} are allowed")
+
+
+def _check_number(value, field: str, expected: str) -> None:
+    """A JSON number that is finite: ``bool`` is no number, NaN and Infinity are no JSON."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ObstacleMessageError(field, f"expected {expected}, got {_kind(value)}")
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ObstacleMessageError(field, f"non-finite number {value}")
+
+
+def _integer(value, field: str, most: int) -> int:
+    """A whole number in ``[0, most]``; ``3.0`` counts, as in JSON Schema."""
+    _check_number(value, field, "an integer")
+    if isinstance(value, float) and not value.is_integer():
+        raise ObstacleMessageError(field, f"expected an integer, got {value}")
+    if not 0 <= value <= most:
+        raise ObstacleMessageError(field, f"{_short(value)} is outside [0, {most}]")
+    return int(value)
+
+
+def _vector(value, field: str) -> tuple[float, float]:
+    """``[x, y]`` of finite numbers within the engine's coordinate range."""
+    if not isinstance(value, list) or len(value) != 2:
+        got = f"{len(value)} items" if isinstance(value, list) else _kind(value)
+        raise ObstacleMessageError(field, f"expected [x, y], got {got}")
+    for k, v in enumerate(value):
+        _check_number(v, f"{field}[{k}]", "a number")
+        if not -MAX_COORDINATE <= v <= MAX_COORDINATE:
+            raise ObstacleMessageError(f"{field}[{k}]", f"{_short(v)} is beyond ±{MAX_COORDINATE:g}")
+    return float(value[0]), float(value[1])
+
+
+def _polygon(value, field: str) -> tuple[tuple[float, float], ...]:
+    _check_list(value, field, 3, MAX_VERTICES, "vertices")
+    return tuple(_vector(p, f"{field}[{k}]") for k, p in enumerate(value))
+
+
+def _boolean(value, field: str) -> bool:
+    if not isinstance(value, bool):
+        raise ObstacleMessageError(field, f"expected true or false, got {_kind(value)}")
+    return value
+
+
+def _name(value, field: str) -> str:
+    """An id or frame id: 1 to ``MAX_NAME_LENGTH`` of ``NAME_CHARACTERS``."""
+    if not isinstance(value, str):
+        raise ObstacleMessageError(field, f"expected a string, got {_kind(value)}")
+    if not value:
+        raise ObstacleMessageError(field, "empty")
+    if len(value) > MAX_NAME_LENGTH:
+        raise ObstacleMessageError(field, f"longer than {MAX_NAME_LENGTH} characters")
+    bad = _NOT_A_NAME_CHARACTER.search(value)
+    if bad:
+        raise ObstacleMessageError(field, f"contains {bad.group()!r}; allowed are {NAME_CHARACTERS}")
+    return value
+
+
+def _kind(value) -> str:
+    """The JSON type name of ``value``."""
+    names = {dict: "object", list: "array", str: "string", bool: "boolean", type(None): "null", int: "number",
+             float: "number"}
+    return names.get(type(value), type(value).__name__)
+
+
+def _join(field: str, name: str) -> str:
+    name = name if len(name) <= 40 else name[:40] + "..."
+    return f"{field}.{name}" if field else name

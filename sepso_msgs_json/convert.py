@@ -1,0 +1,38 @@
+"""Conversions between obstacle messages and the engine's ``Obstacle``/``Scene``.
+
+The engine's own ``Obstacle`` validation decides which polygons are usable, so
+the message and the planner can never disagree about a shape.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+from sepso_planner.scene import Bounds, Obstacle, Scene
+
+from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
+
+
+def to_engine_obstacle(msg: ObstacleMsg, field: str) -> Obstacle:
+    """The engine obstacle of ``msg``; an obstacle the engine refuses is reported at ``field``."""
+    try:
+        return Obstacle(msg.id, msg.polygon, msg.velocity, msg.static)
+    except (TypeError, ValueError) as exc:
+        raise ObstacleMessageError(field, f"unusable obstacle: {exc}") from exc
+
+
+def to_scene(array: ObstacleArray, bounds: Bounds | Sequence[float], robot_radius: float) -> Scene:
+    """A planning scene of the message's obstacles in ``bounds`` (metres).
+
+    Raises ``ObstacleMessageError`` for an obstacle the engine refuses (never
+    for one that ``decode`` returned) and ``ValueError`` for bad ``bounds`` or
+    ``robot_radius`` (or duplicate ids in an array built by hand).
+    """
+    obstacles = tuple(to_engine_obstacle(m, f"obstacles[{i}]") for i, m in enumerate(array.obstacles))
+    return Scene(obstacles, bounds, robot_radius)
+
+
+def from_obstacles(obstacles: Iterable[Obstacle], stamp: Stamp, frame_id: str) -> ObstacleArray:
+    """The message of engine obstacles seen at ``stamp`` in ``frame_id`` (the simulator publishes this)."""
+    msgs = tuple(ObstacleMsg(o.id, o.polygon, o.velocity, o.static) for o in obstacles)
+    return ObstacleArray(Header(stamp, frame_id), msgs)
