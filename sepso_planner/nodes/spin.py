@@ -16,7 +16,8 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     SIGINT raises ``KeyboardInterrupt`` and SIGTERM (rclpy's signal handler)
     ``ExternalShutdownException``: both are a normal stop, exit code 0.  A
     ``ValueError`` raised while building the node (a bad parameter or scenario
-    file) is printed as one line and gives exit code 2.
+    file) is printed as one line and gives exit code 2.  An error raised by a
+    callback cut short by the shutdown is part of the stop, not a failure.
     """
     rclpy.init(args=sys.argv if args is None else args)
     node = None
@@ -26,8 +27,15 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except ValueError as exc:
+        if node is not None and not rclpy.ok():
+            return 0  # shut down mid-callback; see below
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except Exception:
+        # SIGTERM shuts the context down from the signal handler, so a callback
+        # still running fails to publish (RCLError): part of a normal stop.
+        if rclpy.ok():
+            raise
     finally:
         if node is not None:
             node.destroy_node()
