@@ -26,9 +26,10 @@ $(STAMP): requirements.txt setup.py $(PKG_INITS)
 test: $(STAMP)
 	$(RUN_ENV) $(PY) -m pytest -q test
 
-# Placeholder for the real demo: per-frame planning figures for 100 frames.
+# The sim and the planner as two processes over loopback DDS, 100 paper frames
+# in lockstep: one line per frame, a summary, demo_out/{snapshots.png,run.gif}.
 demo: $(STAMP)
-	$(RUN_ENV) $(PY) bench/plan_rate.py --frames 100 $(ARGS)
+	$(RUN_ENV) $(PY) -m sepso_planner.demo.cli $(ARGS)
 
 bench: $(STAMP)
 	$(RUN_ENV) $(PY) bench/plan_rate.py $(ARGS)
