@@ -1,7 +1,9 @@
 """Scenario files (``config/scenarios/*.yaml``): a dynamic scene's initial state and motion limits.
 
 All values are metres and metres per second.  Loading validates every field
-and raises ``ValueError`` naming the file, the field and the problem.
+and raises ``ValueError`` naming the file, the field and the problem; an
+unknown field is an error too, so a misspelt one cannot silently fall back to
+a default.  ``to_yaml`` writes a scenario back in the shipped files' layout.
 """
 
 from __future__ import annotations
@@ -16,6 +18,11 @@ import yaml
 from sepso_planner.scene import Bounds, Obstacle
 
 SCENARIO_DIR = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+
+SCENARIO_FIELDS = ("name", "frame_dt", "map", "search_bounds", "obstacle_limits", "start", "goal", "obstacles")
+BOUNDS_FIELDS = ("xmin", "ymin", "xmax", "ymax")
+POINT_FIELDS = ("position", "velocity")
+OBSTACLE_FIELDS = ("id", "static", "velocity", "polygon")
 
 
 @dataclass(frozen=True)
@@ -40,32 +47,49 @@ class Scenario:
     frame_dt: float = 1.0  # seconds of motion per paper frame
 
 
+def _check_fields(data: Mapping, allowed: tuple[str, ...], where: str) -> None:
+    unknown = sorted(str(k) for k in data if k not in allowed)
+    if unknown:
+        raise ValueError(f"{where}: unknown field {', '.join(unknown)} (allowed: {', '.join(allowed)})")
+
+
+def _number(value, where: str) -> float:
+    """A finite YAML number (``true`` and ``"1.5"`` are not numbers)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ValueError(f"{where}: expected a number, got {value!r}")
+    try:
+        x = float(value)
+    except OverflowError:
+        x = math.inf
+    if not math.isfinite(x):
+        raise ValueError(f"{where}: non-finite value {value!r}")
+    return x
+
+
 def _bounds(data, where: str) -> Bounds:
     if not isinstance(data, Mapping):
         raise ValueError(f"{where}: expected a mapping with xmin, ymin, xmax, ymax")
+    _check_fields(data, BOUNDS_FIELDS, where)
+    missing = [k for k in BOUNDS_FIELDS if k not in data]
+    if missing:
+        raise ValueError(f"{where}: missing {missing[0]}")
+    values = [_number(data[k], f"{where}.{k}") for k in BOUNDS_FIELDS]
     try:
-        return Bounds(*(float(data[k]) for k in ("xmin", "ymin", "xmax", "ymax")))
-    except KeyError as exc:
-        raise ValueError(f"{where}: missing {exc.args[0]}") from exc
-    except (TypeError, ValueError) as exc:
+        return Bounds(*values)
+    except ValueError as exc:
         raise ValueError(f"{where}: {exc}") from exc
 
 
 def _pair(data, where: str) -> tuple[float, float]:
     if not isinstance(data, (list, tuple)) or len(data) != 2:
         raise ValueError(f"{where}: expected [x, y]")
-    try:
-        x, y = float(data[0]), float(data[1])
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{where}: expected numbers, got {data!r}") from exc
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise ValueError(f"{where}: non-finite value {data!r}")
-    return x, y
+    return _number(data[0], f"{where}[0]"), _number(data[1], f"{where}[1]")
 
 
 def _point(data, where: str) -> MovingPoint:
     if not isinstance(data, Mapping) or "position" not in data:
         raise ValueError(f"{where}: expected {{position: [x, y], velocity: [vx, vy]}}")
+    _check_fields(data, POINT_FIELDS, where)
     return MovingPoint(_pair(data["position"], f"{where}.position"), _pair(data.get("velocity", [0, 0]), f"{where}.velocity"))
 
 
@@ -75,12 +99,15 @@ def _obstacle(data, where: str) -> Obstacle:
     for key in ("id", "polygon"):
         if key not in data:
             raise ValueError(f"{where}: missing {key}")
+    _check_fields(data, OBSTACLE_FIELDS, where)
     polygon = data["polygon"]
     if not isinstance(polygon, list):
         raise ValueError(f"{where}.polygon: expected a list of [x, y]")
     vertices = [_pair(p, f"{where}.polygon[{i}]") for i, p in enumerate(polygon)]
     velocity = _pair(data.get("velocity", [0, 0]), f"{where}.velocity")
-    static = bool(data.get("static", False))
+    static = data.get("static", False)
+    if not isinstance(static, bool):
+        raise ValueError(f"{where}.static: expected true or false, got {static!r}")
     try:
         return Obstacle(str(data["id"]), tuple(vertices), (0.0, 0.0) if static else velocity, static)
     except ValueError as exc:
@@ -96,6 +123,7 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
         for key in ("map", "start", "goal", "obstacles"):
             if key not in s:
                 raise ValueError(f"scenario.{key}: missing")
+        _check_fields(s, SCENARIO_FIELDS, "scenario")
         map_bounds = _bounds(s["map"], "scenario.map")
         if not isinstance(s["obstacles"], list):
             raise ValueError("scenario.obstacles: expected a list")
@@ -103,8 +131,8 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
         ids = [o.id for o in obstacles]
         if len(set(ids)) != len(ids):
             raise ValueError(f"scenario.obstacles: duplicate ids {sorted({i for i in ids if ids.count(i) > 1})}")
-        frame_dt = float(s.get("frame_dt", 1.0))
-        if not (math.isfinite(frame_dt) and frame_dt > 0):
+        frame_dt = _number(s.get("frame_dt", 1.0), "scenario.frame_dt")
+        if frame_dt <= 0:
             raise ValueError(f"scenario.frame_dt: must be > 0, got {frame_dt}")
         search = _bounds(s.get("search_bounds", s["map"]), "scenario.search_bounds")
         scenario = Scenario(
@@ -120,9 +148,46 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
         for name, p in (("start", scenario.start), ("goal", scenario.goal)):
             if not search.contains(*p.position):
                 raise ValueError(f"scenario.{name}.position: {p.position} is outside search_bounds")
+        _check_moving_inside(scenario)
         return scenario
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from exc
+
+
+def _check_moving_inside(scenario: Scenario) -> None:
+    """A moving obstacle must start inside the obstacle limits, or it would turn back every frame."""
+    lim = scenario.obstacle_limits
+    for i, o in enumerate(scenario.obstacles):
+        if not o.static and not all(lim.contains(x, y) for x, y in o.polygon):
+            raise ValueError(f"scenario.obstacles[{i}]: moving obstacle {o.id!r} starts outside obstacle_limits")
+
+
+def to_yaml(scenario: Scenario, comment: str = "") -> str:
+    """The scenario as YAML in the shipped files' layout, ``comment`` lines first; ``parse`` reads it back equal."""
+    def bounds(b: Bounds) -> dict:
+        return {"xmin": b.xmin, "ymin": b.ymin, "xmax": b.xmax, "ymax": b.ymax}
+
+    def point(p: MovingPoint) -> dict:
+        return {"position": list(p.position), "velocity": list(p.velocity)}
+
+    fields = {"map": bounds(scenario.map), "search_bounds": bounds(scenario.search_bounds),
+              "obstacle_limits": bounds(scenario.obstacle_limits), "start": point(scenario.start),
+              "goal": point(scenario.goal)}
+    lines = [f"# {line}".rstrip() for line in comment.splitlines()]
+    lines += ["scenario:", f"  name: {_flow(scenario.name)}", f"  frame_dt: {_flow(scenario.frame_dt)}"]
+    lines += [f"  {key}: {_flow(value)}" for key, value in fields.items()]
+    lines.append("  obstacles:")
+    lines += [
+        "    - " + _flow({"id": o.id, "static": o.static, "velocity": list(o.velocity),
+                         "polygon": [list(p) for p in o.polygon]})
+        for o in scenario.obstacles
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _flow(value) -> str:
+    """``value`` as one line of flow-style YAML (dumped inside a list, so a scalar gets no document end)."""
+    return yaml.safe_dump([value], default_flow_style=True, width=math.inf, sort_keys=False).strip()[1:-1]
 
 
 def load(name_or_path: str | Path) -> Scenario:
