@@ -15,6 +15,7 @@ CONSOLE_SCRIPTS = [
     'sim = sepso_planner.nodes.sim_node:main',
     'demo = sepso_planner.demo.cli:main',
     'plan_rate = sepso_planner.benchmarks.plan_rate:main',
+    'evolve = sepso_planner.evolver.cli:main',
 ]
 
 # Folders installed verbatim under share/<package>/, sub-folders kept.

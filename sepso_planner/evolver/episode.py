@@ -1,0 +1,182 @@
+"""A dynamic planning episode run for many hyper-parameter tables at once (objective (b)'s engine).
+
+Each member ``b = h·K + k`` (candidate table h, repeat k) plans every frame
+the way :class:`sepso_planner.planner.Planner` does with PI and AT on: a
+fraction γ of each group seeded around the member's previous answer (the
+straight line on the first frame), the prior itself as particle 0 of group
+0, the engine's DTPSO iteration with the best collision-free particle kept,
+and AT stopping the member once its team best varied by less than δ over
+the last TW iterations and the best path is free.  All members step
+together as one tensor (the layout of :mod:`.lower`); a member that has
+stopped keeps its answer while the batch runs on for the others, and the
+frame ends when every member has stopped or the budget is spent.  The answer
+is string-pulled as the planner does when ``config.shortcut`` is on, and
+becomes the member's prior for the next frame.
+
+Random numbers are drawn per repeat and shared by the candidates, in the
+planner's order (positions, velocities, PI seeds, then R1..R3 each
+iteration), so one member with one repeat sees the numbers a ``Planner``
+with the same seed sees.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from typing import NamedTuple
+
+import numpy as np
+import torch
+
+from sepso_planner import swarm
+from sepso_planner.config import PlannerConfig
+from sepso_planner.geometry import contact_count
+from sepso_planner.shortcut import shortcut_path
+
+from . import lower
+from .lower import Batch
+from .problems import PathProblem
+
+
+class FrameResult(NamedTuple):
+    """One frame's answers, one per member."""
+
+    waypoints: np.ndarray  # (B, W + 2, 2) start, the W waypoints, goal
+    length: np.ndarray  # (B,) metres
+    fitness: np.ndarray  # (B,) length if free, else the team best's penalised fitness
+    free: np.ndarray  # (B,) bool: a collision-free path was found
+    iterations: np.ndarray  # (B,) iterations until AT stopped the member, else the budget
+
+
+def fold_free(best_x, best_f, x, fitness, q, members):
+    """Per member, keep the better of the best free particle ``(D, B)``, ``(B,)`` and this iteration's."""
+    d = x.shape[0]
+    masked = torch.where(q == 0, fitness, torch.full_like(fitness, math.inf)).view(members, -1)  # (B, G·N)
+    f, idx = masked.min(dim=1)  # (B,)
+    cand = torch.gather(x.reshape(d, members, -1), 2, idx.view(1, members, 1).expand(d, members, 1))[:, :, 0]
+    return torch.where(f < best_f, cand, best_x), torch.minimum(f, best_f)
+
+
+def planning_iteration(state, free_x, free_f, params, w, r, problem, members):
+    """One planner iteration of every member: evaluate, fold the bests and the free best, move."""
+    fitness, q = problem.evaluate_contacts(state.x)  # (B·G, N)
+    state = lower.update_bests(state, fitness, members)
+    free_x, free_f = fold_free(free_x, free_f, state.x, fitness, q, members)
+    state = swarm.move(state, params, w, r, problem.lower, problem.upper)
+    return state, free_x, free_f
+
+
+compiled_planning_iteration = torch.compile(planning_iteration, dynamic=False, fullgraph=True)
+
+
+def straight_prior(problem: PathProblem, waypoints: int, members: int) -> torch.Tensor:
+    """The straight start-goal line as a particle ``(D, B)``, the planner's first-frame PI centre."""
+    t = problem.tensors
+    frac = torch.arange(1, waypoints + 1, dtype=t.start.dtype, device=t.start.device)[:, None] / (waypoints + 1)
+    line = t.start + frac * (t.goal - t.start)  # (W, 2)
+    return torch.cat([line[:, 0], line[:, 1]])[:, None].expand(-1, members)
+
+
+def initial_swarm(gen, batch: Batch, params, problem: PathProblem, prior, config: PlannerConfig):
+    """The planner's initial swarm for every member: uniform, γ of each group around ``prior`` ``(D, B)``."""
+    lo, hi = problem.lower, problem.upper
+    x, v = lower.initial_swarm(gen, batch, params, lo, hi)  # (D, B·G, N)
+    seeded = int(round(config.gamma * batch.particles))
+    if prior is None or seeded == 0:
+        return x, v
+    d, g = lo.shape[0], batch.groups
+    centre = prior[:, :, None].expand(d, batch.members, g).reshape(d, -1, 1)  # (D, B·G, 1)
+    half = config.pi_interval * (hi - lo)[:, None, None] / (config.waypoints + 1)
+    u = lower.shared_uniform(gen, batch._replace(particles=seeded), d, like=lo)  # (D, B·G, seeded)
+    x = torch.cat([centre + half * (2 * u - 1), x[:, :, seeded:]], dim=2)
+    x = torch.maximum(torch.minimum(x, hi[:, None, None]), lo[:, None, None])
+    x[:, ::g, 0] = torch.maximum(torch.minimum(prior, hi[:, None]), lo[:, None])  # the prior competes too
+    return x, v
+
+
+class _Truncation:
+    """AT bookkeeping: the last TW team-best values per member and who has stopped when."""
+
+    def __init__(self, config: PlannerConfig, members: int):
+        self.config = config
+        self.history: deque[np.ndarray] = deque(maxlen=config.truncation_window)  # each (B,) float64
+        self.stopped_at = np.zeros(members, dtype=int)  # 0: still running
+
+    def newly_stopped(self, k: int, tbest_f: np.ndarray, free_f: np.ndarray) -> np.ndarray:
+        """Members that AT stops after iteration ``k`` (0-based): the planner's test, per member."""
+        cfg = self.config
+        self.history.append(tbest_f)
+        if not cfg.use_at or k + 1 < cfg.min_iterations:
+            return np.zeros_like(self.stopped_at, dtype=bool)
+        still = np.std(np.stack(self.history), axis=0) < cfg.delta
+        stop = (self.stopped_at == 0) & (free_f <= tbest_f) & still
+        self.stopped_at[stop] = k + 1
+        return stop
+
+
+def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: PlannerConfig,
+               gen: torch.Generator, compile: bool = False) -> FrameResult:
+    """Plan one frame for every member from its ``prior`` ``(D, B)`` (``None``: no PI)."""
+    b, budget = batch.members, config.iteration_budget
+    state = lower.init_members(*initial_swarm(gen, batch, params, problem, prior, config), b)
+    free_x, free_f = state.x[:, ::batch.groups, 0].clone(), torch.full((b,), math.inf, dtype=state.x.dtype, device=state.x.device)
+    answer_x, answer_f = free_x.clone(), free_f.clone()  # frozen answers of stopped members
+    at = _Truncation(config, b)
+    step = compiled_planning_iteration if compile else planning_iteration
+    for k in range(budget):
+        w = swarm.inertia(params, k, budget)
+        r = lower.shared_uniform(gen, batch, 3, 1, like=problem.lower)  # (3, 1, B·G, N)
+        state, free_x, free_f = step(state, free_x, free_f, params, w, r, problem, b)
+        running = torch.as_tensor(at.stopped_at == 0, device=free_f.device)
+        answer_x = torch.where(running, free_x, answer_x)
+        answer_f = torch.where(running, free_f, answer_f)
+        tbest_f, f = state.tbest_f.double().cpu().numpy(), free_f.double().cpu().numpy()
+        at.newly_stopped(k, tbest_f, f)
+        if (at.stopped_at > 0).all():
+            break
+    tbest_x = state.tbest_x[:, ::batch.groups, 0]  # (D, B)
+    iterations = np.where(at.stopped_at > 0, at.stopped_at, budget)
+    return _answers(problem, config, answer_x, answer_f, tbest_x, state.tbest_f, iterations)
+
+
+def _answers(problem, config, free_x, free_f, tbest_x, tbest_f, iterations) -> FrameResult:
+    """The planner's answer per member: the best free path (string-pulled), else the team best."""
+    free = torch.isfinite(free_f).cpu().numpy()
+    x = torch.where(torch.isfinite(free_f), free_x, tbest_x).double().cpu().numpy()  # (D, B)
+    w = config.waypoints
+    t = problem.tensors
+    start, goal = t.start.double().cpu().numpy(), t.goal.double().cpu().numpy()
+    paths = np.stack([np.vstack([start, x[:, j].reshape(2, w).T, goal]) for j in range(x.shape[1])])  # (B, W+2, 2)
+    if config.shortcut:
+        for j in np.flatnonzero(free):
+            paths[j] = _shortcut(paths[j], problem)
+    length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)  # (B,)
+    fitness = np.where(free, length, tbest_f.double().cpu().numpy())
+    return FrameResult(paths, length, fitness, free, iterations)
+
+
+def _shortcut(path: np.ndarray, problem: PathProblem) -> np.ndarray:
+    """The planner's string pulling of a free answer ``(P, 2)``, kept only if it passes the exact check."""
+    dtype = problem.lower.dtype
+    pulled = shortcut_path(path, problem.tensors, problem.radius, dtype)
+    check = contact_count(torch.as_tensor(pulled[None], dtype=dtype, device=problem.lower.device),
+                          problem.tensors, problem.radius)
+    return pulled if float(check) == 0 else path
+
+
+def run_episode(frames: list[PathProblem], tables: np.ndarray, repeats: int, config: PlannerConfig,
+                gen: torch.Generator, compile: bool = False) -> list[FrameResult]:
+    """Plan every frame in turn for every member; each member's answer is its next prior."""
+    tables = np.asarray(tables, dtype=np.float64)
+    batch = Batch(tables.shape[0], repeats, tables.shape[1], config.particles)
+    params = lower.member_params(tables, repeats, frames[0].lower, frames[0].upper)
+    prior = straight_prior(frames[0], config.waypoints, batch.members) if config.use_pi else None
+    results = []
+    for problem in frames:
+        result = plan_frame(problem, params, batch, prior, config, gen, compile)
+        results.append(result)
+        if config.use_pi:
+            inner = result.waypoints[:, 1:-1]  # (B, W, 2)
+            prior = torch.as_tensor(np.concatenate([inner[:, :, 0], inner[:, :, 1]], axis=1).T,
+                                    dtype=problem.lower.dtype, device=problem.lower.device)  # (D, B)
+    return results

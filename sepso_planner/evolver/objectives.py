@@ -1,0 +1,92 @@
+"""What a candidate table scores: the upper swarm's fitness (lower is better).
+
+Tuning is just another problem: an objective's ``evaluate(tables, gen)``
+maps candidate tables ``(H, G, 6)`` to :class:`Scores` (one score per
+candidate and the lower evaluations spent), running every candidate's lower
+swarms as one batch with the random numbers of ``gen``.
+
+(a) :class:`LFVObjective`, the paper's Eq. fit_h: the lowest fitness the
+    lower swarm reaches after T iterations on one fixed problem instance (a
+    benchmark function, or one frame of a scenario), averaged over K repeats.
+(b) :class:`EpisodeObjective`, for dynamic planning: a short episode of a
+    scenario planned with PI and AT on (:mod:`.episode`), scored per repeat as
+
+        mean over frames of (fitness + no_path_penalty · [no free path])
+        + iteration_weight · mean iterations per frame
+
+    where fitness is the answer's length when it is collision-free (after
+    string pulling, when the planner config asks for it) and the team
+    best's penalised fitness otherwise; then averaged over K repeats.  The
+    defaults weigh 10 iterations like 5 cm of path and a frame without a
+    free path like 10 m (more than twice the paper map's diagonal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import torch
+
+from sepso_planner.config import PlannerConfig
+
+from . import episode, lower
+from .problems import PathProblem
+
+
+class Scores(NamedTuple):
+    """An objective's answer for one batch of candidates."""
+
+    scores: np.ndarray  # (H,) lower is better
+    evaluations: int  # lower fitness evaluations computed for them
+
+
+@dataclass(frozen=True)
+class LFVObjective:
+    """(a) Mean LFV over ``repeats`` runs of ``iterations`` on ``problem``."""
+
+    problem: object
+    particles: int
+    iterations: int
+    repeats: int = 1
+    compile: bool = False
+    name = "lfv"
+
+    def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
+        lfv = lower.run(self.problem, tables, self.repeats, self.iterations, self.particles, gen, self.compile)
+        h, g, _ = np.shape(tables)
+        return Scores(lfv.double().mean(dim=1).cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
+
+
+@dataclass(frozen=True)
+class EpisodeObjective:
+    """(b) Episode score over ``frames`` planned with ``config`` (PI and AT as it sets them)."""
+
+    frames: tuple[PathProblem, ...]
+    config: PlannerConfig
+    repeats: int = 1
+    iteration_weight: float = 0.005  # metres per iteration
+    no_path_penalty: float = 10.0  # metres per frame without a collision-free path
+    compile: bool = False
+    name = "episode"
+
+    def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
+        return self.evaluate_detailed(tables, gen)[0]
+
+    def evaluate_detailed(self, tables: np.ndarray, gen: torch.Generator) -> tuple[Scores, dict]:
+        """Scores and the per-frame arrays ``(F, H, K)`` behind them.
+
+        The evaluation count is what the batch computed: it runs each frame
+        until its slowest member stops.
+        """
+        h, g, _ = np.shape(tables)
+        results = episode.run_episode(list(self.frames), tables, self.repeats, self.config, gen, self.compile)
+        per_frame = {
+            name: np.stack([getattr(r, name) for r in results]).reshape(len(results), h, self.repeats)
+            for name in ("fitness", "length", "free", "iterations")
+        }
+        cost = per_frame["fitness"] + self.no_path_penalty * ~per_frame["free"]  # (F, H, K)
+        score = cost.mean(0) + self.iteration_weight * per_frame["iterations"].mean(0)  # (H, K)
+        steps = int(per_frame["iterations"].max(axis=(1, 2)).sum())
+        return Scores(score.mean(1), steps * h * self.repeats * g * self.config.particles), per_frame

@@ -1,0 +1,119 @@
+"""Problems the lower swarm minimises: the paper's benchmark functions and the path problem.
+
+As in EvoX, a problem only evaluates: ``evaluate(x)`` maps positions
+``(D, G, N)`` to fitness ``(G, N)`` for any number of groups (the evolver
+stacks candidates × repeats × groups on that axis), and ``lower``/``upper``
+``(D,)`` give its search box.  The benchmark functions are the paper's
+Table BFs (D = 30, range [-600, 600]^D, minimum 0 at the origin); the path
+problem is one frame of a scenario, evaluated by the engine's
+:func:`sepso_planner.path_problem.evaluate`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Callable
+
+import torch
+
+from sepso_planner import path_problem
+from sepso_planner.config import PlannerConfig
+from sepso_planner.path_problem import PathTensors
+from sepso_planner.scene import Scene, edge_capacity_for
+from sepso_sim import scenario as scenario_io
+from sepso_sim.dynamic_scene import DynamicScene
+
+
+def sphere(x: torch.Tensor) -> torch.Tensor:
+    """BF1, sum of squares over the first axis: ``(D, ...) -> (...)``."""
+    return (x * x).sum(0)
+
+
+def rosenbrock(x: torch.Tensor) -> torch.Tensor:
+    """BF2, the Rosenbrock valley: ``(D, ...) -> (...)``."""
+    a, b = x[:-1], x[1:]
+    return (100.0 * (b - a * a) ** 2 + (1.0 - a) ** 2).sum(0)
+
+
+def rastrigin(x: torch.Tensor) -> torch.Tensor:
+    """BF3, the Rastrigin function: ``(D, ...) -> (...)``."""
+    return (x * x - 10.0 * torch.cos(2.0 * math.pi * x) + 10.0).sum(0)
+
+
+def griewank(x: torch.Tensor) -> torch.Tensor:
+    """BF4, the Griewank function: ``(D, ...) -> (...)``."""
+    d = x.shape[0]
+    i = torch.arange(1, d + 1, dtype=x.dtype, device=x.device).view(d, *([1] * (x.dim() - 1)))  # (D, 1, ...)
+    return (x * x).sum(0) / 4000.0 - torch.cos(x / i.sqrt()).prod(0) + 1.0
+
+
+FUNCTIONS: dict[str, Callable[[torch.Tensor], torch.Tensor]] = {
+    "sphere": sphere,
+    "rosenbrock": rosenbrock,
+    "rastrigin": rastrigin,
+    "griewank": griewank,
+}
+
+
+@dataclass(frozen=True)
+class FunctionProblem:
+    """A benchmark function on the box ``[lower, upper]``."""
+
+    name: str
+    lower: torch.Tensor  # (D,)
+    upper: torch.Tensor  # (D,)
+
+    def evaluate(self, x: torch.Tensor) -> torch.Tensor:
+        """Fitness ``(G, N)`` of positions ``(D, G, N)``."""
+        return FUNCTIONS[self.name](x)
+
+
+def benchmark(name: str, dims: int = 30, bound: float = 600.0, device="cpu", dtype=torch.float32) -> FunctionProblem:
+    """The paper's benchmark function ``name`` in ``[-bound, bound]^dims``."""
+    if name not in FUNCTIONS:
+        raise ValueError(f"unknown benchmark function {name!r}; choose from {sorted(FUNCTIONS)}")
+    ones = torch.ones(dims, dtype=dtype, device=device)
+    return FunctionProblem(name, -bound * ones, bound * ones)
+
+
+@dataclass(frozen=True)
+class PathProblem:
+    """One planning frame: the engine's path fitness (length + α·Q^β) in the planner's search box."""
+
+    tensors: PathTensors
+    lower: torch.Tensor  # (D,) x block then y block, as the planner's
+    upper: torch.Tensor  # (D,)
+    alpha: float
+    beta: float
+    radius: float
+
+    def evaluate_contacts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Fitness and contact count, both ``(G, N)``, of positions ``(D, G, N)``."""
+        return path_problem.evaluate(x, self.tensors, self.alpha, self.beta, self.radius)
+
+    def evaluate(self, x: torch.Tensor) -> torch.Tensor:
+        """Fitness ``(G, N)`` of positions ``(D, G, N)``."""
+        return self.evaluate_contacts(x)[0]
+
+
+def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity: int, device, dtype=torch.float32) -> PathProblem:
+    """The path problem the planner solves for one frame (same search box, penalty and edge padding)."""
+    st = scene.to_tensors(capacity, device, dtype)
+    as_t = lambda p: torch.as_tensor(p, dtype=dtype, device=device)  # noqa: E731
+    tensors = PathTensors(as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid)
+    w, b = config.waypoints, scene.bounds
+    lower = as_t([b.xmin] * w + [b.ymin] * w)
+    upper = as_t([b.xmax] * w + [b.ymax] * w)
+    return PathProblem(tensors, lower, upper, config.alpha, config.beta, scene.robot_radius)
+
+
+def scenario_frames(name: str, count: int, config: PlannerConfig, device, dtype=torch.float32) -> list[PathProblem]:
+    """The first ``count`` frames of scenario ``name`` as path problems with one edge capacity."""
+    sim = DynamicScene(scenario_io.load(name))
+    frames = []
+    for _ in range(count):
+        frames.append((sim.planning_scene(), *sim.start_goal()))
+        sim.step()
+    capacity = config.edge_capacity or edge_capacity_for(max(scene.num_edges for scene, _, _ in frames))
+    return [path_problem_for(scene, s, g, config, capacity, device, dtype) for scene, s, g in frames]

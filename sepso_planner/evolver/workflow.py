@@ -1,0 +1,87 @@
+"""The evolution loop: ask the upper swarm, score the candidates, tell the scores, record; checkpoints.
+
+Every evolution draws from generators derived from (run seed, evolution,
+stream), never from a running one, so a run resumed from a checkpoint draws
+exactly what the uninterrupted run would have and ends with the same table.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from .monitor import Monitor, Record
+from .upper import UpperSwarm
+
+LOWER_STREAM, UPPER_STREAM, INIT_STREAM = 0, 1, 2
+CHECKPOINT_FORMAT = 1
+
+
+def generator(seed: int, evolution: int, stream: int, device="cpu") -> torch.Generator:
+    """A fresh generator for one evolution's stream, seeded from ``(seed, evolution, stream)``."""
+    state = np.random.SeedSequence([seed, evolution, stream]).generate_state(1, np.uint64)[0]
+    gen = torch.Generator(device=device)
+    gen.manual_seed(int(state))
+    return gen
+
+
+class Workflow:
+    """Runs the upper swarm on an objective, one evolution per :meth:`step`."""
+
+    def __init__(self, upper: UpperSwarm, objective, seed: int, device, monitor: Monitor | None = None):
+        self.upper, self.objective, self.seed = upper, objective, seed
+        self.device = torch.device(device)
+        self.monitor = monitor or Monitor()
+        self.snapshot = self.state_dict()  # the state after the last whole evolution
+
+    @property
+    def evolution(self) -> int:
+        """Evolutions done."""
+        return self.upper.evolution
+
+    def step(self) -> Record:
+        """One evolution: score this evolution's candidates and move the upper swarm."""
+        t0 = time.perf_counter()
+        e = self.upper.evolution
+        tables = self.upper.ask()  # (H, G, 6)
+        result = self.objective.evaluate(tables, generator(self.seed, e, LOWER_STREAM, self.device))
+        self.upper.tell(result.scores, generator(self.seed, e, UPPER_STREAM))
+        record = self.monitor.record(tables, result.scores, result.evaluations, time.perf_counter() - t0)
+        self.snapshot = self.state_dict()
+        return record
+
+    def state_dict(self) -> dict:
+        return {"upper": self.upper.state_dict(), "monitor": self.monitor.state_dict()}
+
+    def load_state_dict(self, saved: dict) -> None:
+        self.upper.load_state_dict(saved["upper"])
+        self.monitor.load_state_dict(saved["monitor"])
+        self.snapshot = self.state_dict()
+
+
+def save_checkpoint(path: Path, workflow: Workflow, run: dict) -> Path:
+    """Write the last whole evolution's state and the run's settings ``run`` to ``path``."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.name + ".tmp")
+    torch.save({"format": CHECKPOINT_FORMAT, "run": run, "state": workflow.snapshot}, tmp)
+    tmp.replace(path)  # never a half-written checkpoint
+    return path
+
+
+def load_checkpoint(path: Path, run: dict, ignore: tuple[str, ...] = ("evolutions",)) -> dict:
+    """The saved state, after checking that its run settings match ``run`` (except ``ignore``)."""
+    path = Path(path)
+    if not path.is_file():
+        raise ValueError(f"{path}: no checkpoint to resume from")
+    saved = torch.load(path, weights_only=True)
+    if saved.get("format") != CHECKPOINT_FORMAT:
+        raise ValueError(f"{path}: unsupported checkpoint format {saved.get('format')!r}")
+    differ = sorted(k for k in set(run) | set(saved["run"]) if k not in ignore and run.get(k) != saved["run"].get(k))
+    if differ:
+        detail = ", ".join(f"{k}: saved {saved['run'].get(k)!r}, now {run.get(k)!r}" for k in differ)
+        raise ValueError(f"{path}: checkpoint is from a different run ({detail})")
+    return saved["state"]
