@@ -1,0 +1,33 @@
+"""The demo (the README's first command) runs both nodes, prints a line per frame and draws the run."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from PIL import Image
+
+
+def test_a_short_demo_prints_frames_and_a_summary_and_writes_pictures(tmp_path):
+    out = tmp_path / "demo"
+    proc = subprocess.run(
+        [sys.executable, "-m", "sepso_planner.demo.cli", "--frames", "5", "--no-compile", "--device", "cpu", "--out", str(out)],
+        capture_output=True, text=True, timeout=240,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("frame ")]
+    assert len(lines) == 5 and all("OK" in line and "free True" in line for line in lines)
+    assert "frames truly collision-free (shapely)  5" in proc.stdout
+    assert Image.open(out / "snapshots.png").size[0] > 600
+    gif = Image.open(out / "run.gif")
+    assert gif.n_frames == 5
+    frames = json.loads((out / "frames.json").read_text())
+    assert len(frames) == 5 and frames[0]["status"]["status"] == "OK"
+
+
+def test_bad_arguments_are_refused_without_a_traceback():
+    proc = subprocess.run([sys.executable, "-m", "sepso_planner.demo.cli", "--frames", "0"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "--frames" in proc.stderr and "Traceback" not in proc.stderr
+    proc = subprocess.run([sys.executable, "-m", "sepso_planner.demo.cli", "--scenario", "nope"], capture_output=True, text=True)
+    assert proc.returncode == 2 and "nope" in proc.stderr and "Traceback" not in proc.stderr
