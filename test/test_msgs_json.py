@@ -131,7 +131,6 @@ ACCEPTED = [
     ("version-as-float", variant("version", 1.0)),
     ("negative-zero-static", variant("obstacles.1.velocity", [-0.0, 0])),
     ("id-characters", variant("obstacles.0.id", "ns/crate-7.a:b_C")),
-    ("4096-obstacles", variant("obstacles", triangles(4096))),
     ("exactly-1-MiB", BASE_TEXT + " " * (codec.MAX_DOCUMENT_BYTES - len(BASE_TEXT))),
     ("non-convex-u", variant("obstacles.0.polygon", [[0, 0], [3, 0], [3, 3], [2, 3], [2, 1], [1, 1], [1, 3], [0, 3]])),
 ]
@@ -232,6 +231,11 @@ def test_hostile_payloads_are_refused_at_the_document(payload, reason):
     with pytest.raises(msgs.ObstacleMessageError, match=reason) as err:
         msgs.decode(payload)
     assert err.value.field == ""
+
+
+def test_the_most_obstacles_decode():
+    """Decode only: the schema's maxItems is compared with MAX_OBSTACLES below, and validating 4096 items is slow."""
+    assert len(msgs.decode(variant("obstacles", triangles(msgs.MAX_OBSTACLES))).obstacles) == msgs.MAX_OBSTACLES
 
 
 def test_the_error_is_a_value_error():
