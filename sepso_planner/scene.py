@@ -83,36 +83,49 @@ def signed_area(polygon: np.ndarray) -> float:
     return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]) + x[-1] * y[0] - x[0] * y[-1])
 
 
-def _segments_cross(p1, p2, q1, q2) -> bool:
-    """True if closed segments p1p2 and q1q2 share a point."""
+def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Twice the signed area of triangles ``abc``, broadcast over leading axes ``(..., 2)``."""
+    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
 
-    def orient(a, b, c):
-        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 
-    def on(a, b, c):
-        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+def _on_segment(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """Whether ``c`` lies in the bounding box of segment ``ab`` (used where ``abc`` is collinear)."""
+    return ((np.minimum(a, b) <= c) & (c <= np.maximum(a, b))).all(axis=-1)
 
-    o1, o2, o3, o4 = orient(p1, p2, q1), orient(p1, p2, q2), orient(q1, q2, p1), orient(q1, q2, p2)
-    if o1 * o2 < 0 and o3 * o4 < 0:
-        return True
-    return (
-        (o1 == 0 and on(p1, p2, q1))
-        or (o2 == 0 and on(p1, p2, q2))
-        or (o3 == 0 and on(q1, q2, p1))
-        or (o4 == 0 and on(q1, q2, p2))
-    )
+
+def _is_strictly_convex(poly: tuple[tuple[float, float], ...]) -> bool:
+    """True if every turn has the same sign and the turns add up to one full turn.
+
+    Plain Python on purpose: most obstacles are small convex polygons, and for
+    them this is far cheaper than the all-pairs test in numpy.  The turn sum
+    rules out star polygons, whose turns share a sign but wind twice.
+    """
+    n = len(poly)
+    turns = []
+    for k in range(n):
+        (ax, ay), (bx, by), (cx, cy) = poly[k - 1], poly[k], poly[(k + 1) % n]
+        ux, uy, vx, vy = bx - ax, by - ay, cx - bx, cy - by
+        turns.append(math.atan2(ux * vy - uy * vx, ux * vx + uy * vy))
+    same_sign = all(t > 0 for t in turns) or all(t < 0 for t in turns)
+    return same_sign and abs(abs(sum(turns)) - 2 * math.pi) < 1e-6
 
 
 def _is_simple(poly: np.ndarray) -> bool:
-    """True if no two non-adjacent edges of the closed polygon touch."""
+    """True if no two non-adjacent edges of the closed polygon ``(n, 2)`` share a point.
+
+    All edge pairs at once: ``(n, n)`` orientation tests, with touching and
+    collinear overlap counted as a crossing.
+    """
     n = len(poly)
-    for i in range(n):
-        for j in range(i + 1, n):
-            if j == i + 1 or (i == 0 and j == n - 1):
-                continue
-            if _segments_cross(poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n]):
-                return False
-    return True
+    a, b = poly[:, None, :], np.roll(poly, -1, axis=0)[:, None, :]  # edge i: (n, 1, 2)
+    c, d = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]  # edge j: (1, n, 2)
+    o1, o2, o3, o4 = _orient(a, b, c), _orient(a, b, d), _orient(c, d, a), _orient(c, d, b)  # (n, n)
+    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
+    touch = ((o1 == 0) & _on_segment(a, b, c)) | ((o2 == 0) & _on_segment(a, b, d))
+    touch |= ((o3 == 0) & _on_segment(c, d, a)) | ((o4 == 0) & _on_segment(c, d, b))
+    i, j = np.triu_indices(n, k=2)  # pairs i < j - 1: never the same or consecutive edges
+    keep = ~((i == 0) & (j == n - 1))  # edge 0 and edge n-1 share vertex 0
+    return not (proper | touch)[i[keep], j[keep]].any()
 
 
 def _validate_obstacle(obs: Obstacle) -> None:
@@ -133,7 +146,7 @@ def _validate_obstacle(obs: Obstacle) -> None:
     poly = np.asarray(obs.polygon, dtype=np.float64)
     if abs(signed_area(poly)) < MIN_AREA:
         raise ValueError(f"{where}: polygon has zero area")
-    if n <= 64 and not _is_simple(poly):
+    if not (_is_strictly_convex(obs.polygon) or _is_simple(poly)):
         raise ValueError(f"{where}: polygon edges cross each other (not a simple polygon)")
 
 

@@ -2,7 +2,10 @@
 
 Motion rules (the paper's, Fig. PP): every frame each moving obstacle
 translates by ``velocity·dt``; a velocity component flips when any vertex has
-left the obstacle limits on that axis.  Start and goal move by
+left the obstacle limits on that axis.  With ``velocity_change_rate`` > 0
+each moving obstacle also draws, at that mean rate per second, a new random
+velocity (uniform direction, speed up to the scenario's fastest obstacle):
+the "random velocity changes" motion mode, seeded.  Start and goal move by
 ``velocity·dt``; a coordinate that leaves the search bounds is clamped back to
 the bound and its velocity component flips.  Stepping the shipped ``paper``
 scenario with ``dt = 1 s`` reproduces the authors' first 100 frames.
@@ -32,14 +35,19 @@ class _Point:
 class DynamicScene:
     """Mutable state of a scenario, advanced by :meth:`step`."""
 
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, velocity_change_rate: float = 0.0, seed: int = 0):
+        if not velocity_change_rate >= 0.0:
+            raise ValueError(f"velocity_change_rate must be >= 0, got {velocity_change_rate!r}")
         self.scenario = scenario
+        self.velocity_change_rate = float(velocity_change_rate)
+        self._rng = np.random.default_rng(seed)
         self.time = 0.0
         self.frame = 0
         self._ids = [o.id for o in scenario.obstacles]
         self._static = np.array([o.static for o in scenario.obstacles], dtype=bool)
         self._polygons = [np.array(o.polygon, dtype=np.float64) for o in scenario.obstacles]
         self._velocity = np.array([o.velocity for o in scenario.obstacles], dtype=np.float64).reshape(-1, 2)
+        self._max_speed = float(np.linalg.norm(self._velocity, axis=1).max(initial=0.0))
         self.start = _Point(np.array(scenario.start.position), np.array(scenario.start.velocity))
         self.goal = _Point(np.array(scenario.goal.position), np.array(scenario.goal.velocity))
 
@@ -47,6 +55,8 @@ class DynamicScene:
         """Advance the scene by ``dt`` seconds (default: the scenario's frame_dt)."""
         dt = self.scenario.frame_dt if dt is None else float(dt)
         lim = self.scenario.obstacle_limits
+        if self.velocity_change_rate > 0.0:
+            self._change_velocities(dt)
         lo = np.array([lim.xmin, lim.ymin]) - _LIMIT_MARGIN
         hi = np.array([lim.xmax, lim.ymax]) + _LIMIT_MARGIN
         for i, poly in enumerate(self._polygons):
@@ -59,6 +69,14 @@ class DynamicScene:
             _slide(point, dt, self.scenario.search_bounds)
         self.time += dt
         self.frame += 1
+
+    def _change_velocities(self, dt: float) -> None:
+        """Give each moving obstacle, with probability ``1 - exp(-rate·dt)``, a new random velocity."""
+        moving = ~self._static  # (O,)
+        change = moving & (self._rng.random(len(moving)) < -np.expm1(-self.velocity_change_rate * dt))
+        angle = self._rng.uniform(0.0, 2.0 * np.pi, change.sum())
+        speed = self._rng.uniform(0.0, self._max_speed, change.sum())
+        self._velocity[change] = np.stack([np.cos(angle), np.sin(angle)], axis=1) * speed[:, None]
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The obstacles at the current time."""

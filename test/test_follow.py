@@ -23,3 +23,27 @@ def test_repeated_points_do_not_stop_the_robot():
 
 def test_single_point_path_stays_put():
     np.testing.assert_allclose(advance_along(np.array([[3.0, 4.0]]), 1.0), (3.0, 4.0))
+
+
+def test_random_velocity_changes_are_seeded_and_keep_static_obstacles_still():
+    from sepso_sim import scenario
+    from sepso_sim.dynamic_scene import DynamicScene
+
+    def run(seed):
+        sim = DynamicScene(scenario.load("paper"), velocity_change_rate=0.5, seed=seed)
+        for _ in range(40):
+            sim.step()
+        return sim.obstacles()
+
+    a, b, c = run(1), run(1), run(2)
+    assert a == b and a != c
+    paper = scenario.load("paper")
+    for before, after in zip(paper.obstacles, a):
+        if before.static:
+            assert after.polygon == before.polygon
+        else:
+            assert np.hypot(*after.velocity) <= 0.05 * np.sqrt(2) + 1e-12
+    constant = DynamicScene(paper)
+    for _ in range(40):
+        constant.step()
+    assert [o.velocity for o in constant.obstacles()] != [o.velocity for o in a]

@@ -105,3 +105,18 @@ def test_moved_translates_each_obstacle_by_its_velocity_times_dt():
     assert walker.id == "walker" and walker.velocity == (1.0, -0.5)
     assert later.bounds == scene.bounds and later.robot_radius == 0.2
     assert scene.obstacles[0].polygon == SQUARE  # the original scene is unchanged
+
+
+def test_a_star_polygon_is_not_simple_although_every_turn_has_the_same_sign():
+    star = [(math.cos(4 * math.pi * k / 5), math.sin(4 * math.pi * k / 5)) for k in range(5)]
+    with pytest.raises(ValueError, match="'star'.*not a simple polygon"):
+        Obstacle("star", star)
+
+
+def test_a_large_self_crossing_polygon_is_caught_too():
+    angles = [2 * math.pi * k / 200 for k in range(200)]
+    ring = [(math.cos(a), math.sin(a)) for a in angles]
+    ring[10], ring[150] = ring[150], ring[10]  # two far vertices swapped: edges cross
+    with pytest.raises(ValueError, match="not a simple polygon"):
+        Obstacle("ring", ring)
+    Obstacle("circle", [(math.cos(a), math.sin(a)) for a in angles])  # the untouched ring is fine

@@ -92,7 +92,8 @@ def test_lockstep_advances_only_when_the_plan_for_the_current_frame_arrives(sim_
 @pytest.mark.parametrize("sim_graph", [{"rate_hz": 20.0}], indirect=True)
 @pytest.mark.parametrize(
     "name, value, reason",
-    [("scenario", "no_such_scenario", "no_such_scenario"), ("rate_hz", 0.0, ""), ("robot_speed", -1.0, "")],
+    [("scenario", "no_such_scenario", "no_such_scenario"), ("rate_hz", 0.0, ""), ("robot_speed", -1.0, ""),
+     ("frame_id", "my frame", "frame_id")],
 )
 def test_a_bad_runtime_value_is_refused_with_a_reason(sim_graph, name, value, reason):
     _, sim, _ = sim_graph

@@ -51,6 +51,8 @@ class PlannerNode(Node):
         pp.validate(self._p)
         self._stats = PlanStatistics()
         self._scene_msg = None  # last good ObstacleArray
+        self._scene: Scene | None = None  # it, converted for the current bounds and radius
+        self._scene_key = None
         self._pending: Header | None = None  # obstacle frame waiting to be planned
         self._previous_frame: tuple[int, int] | None = None
         self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
@@ -123,13 +125,12 @@ class PlannerNode(Node):
     def _on_obstacles(self, msg: String) -> None:
         try:
             array = sepso_msgs_json.decode(msg.data, expected_frame=self._p["frame_id"])
-            sepso_msgs_json.to_scene(array, pp.bounds(self._p), self._p["robot_radius"])
         except sepso_msgs_json.ObstacleMessageError as exc:
             self._refuse_obstacles(exc)
             return
         header = Header(frame_id=array.header.frame_id)
         header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
-        self._scene_msg = array
+        self._scene_msg, self._scene = array, None
         if self._p["plan_rate_hz"] == 0.0 and stamp_tuple(header.stamp) != self._answered:
             self._pending = header
             self._try_plan()
@@ -210,7 +211,7 @@ class PlannerNode(Node):
         if frame_ids:
             self._answer(NodeStatus.WRONG_FRAME, frame, f"start/goal in {sorted(frame_ids)}, expected '{self._p['frame_id']}'")
             return
-        scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), self._p["robot_radius"])
+        scene = self._current_scene()
         result = self._engine_for(scene).plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
@@ -220,6 +221,14 @@ class PlannerNode(Node):
         self._stats.record(result)
         self._answered = frame
         self._pub_status.publish(String(data=plan_report.result_document(result, frame, published)))
+
+    def _current_scene(self) -> Scene:
+        """The last good obstacle message as a Scene, converted once per message and parameter set."""
+        key = (tuple(self._p["bounds"]), self._p["robot_radius"])
+        if self._scene is None or self._scene_key != key:
+            self._scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), self._p["robot_radius"])
+            self._scene_key = key
+        return self._scene
 
     def _answer(self, code: NodeStatus, frame: tuple[int, int], message: str) -> None:
         self._answered = frame
