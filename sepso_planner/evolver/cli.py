@@ -34,7 +34,8 @@ from .workflow import INIT_STREAM, Workflow, generator, load_checkpoint, save_ch
 
 PROBLEMS = ("path", *problems.FUNCTIONS)
 # Run settings that a resumed run must share with its checkpoint.
-RUN_KEYS = ("problem", "objective", "scenario", "frames", "frame", "candidates_per_group", "repeats", "iterations",
+RUN_KEYS = ("problem", "objective", "scenario", "frames", "frame", "candidates_per_group", "repeats", "aggregate",
+            "iterations",
             "groups", "particles", "dims", "seed", "init", "iteration_weight", "no_path_penalty", "evolutions")
 
 
@@ -84,6 +85,8 @@ def build_parser() -> argparse.ArgumentParser:
     a("--candidates-per-group", type=_positive, default=10, help="upper particles per upper group M; "
       "H = 8·M candidates per evolution (default 10, the paper's 80)")
     a("--repeats", type=_positive, default=1, help="independent lower runs K per candidate (default 1)")
+    a("--aggregate", choices=("mean", "geomean"), default="mean",
+      help="lfv: how the K repeats' LFVs combine into a score (default mean)")
     a("--iterations", type=_positive, help="lower iterations T for lfv (default 1400 for functions, "
       "the planner's 30 without AT for path)")
     a("--groups", type=_positive, default=8, help="lower groups G (default 8)")
@@ -142,11 +145,11 @@ def build_objective(args, device: torch.device):
     compile = not args.no_compile
     if args.problem != "path":
         problem = problems.benchmark(args.problem, args.dims, device=device)
-        return LFVObjective(problem, args.particles, args.iterations, args.repeats, compile)
+        return LFVObjective(problem, args.particles, args.iterations, args.repeats, compile, args.aggregate)
     config = PlannerConfig(groups=args.groups, particles=args.particles, device=str(device))
     if args.objective == "lfv":
         frame = problems.scenario_frames(args.scenario, args.frame + 1, config, device)[args.frame]
-        return LFVObjective(frame, args.particles, args.iterations, args.repeats, compile)
+        return LFVObjective(frame, args.particles, args.iterations, args.repeats, compile, args.aggregate)
     frames = tuple(problems.scenario_frames(args.scenario, args.frames, config, device))
     return EpisodeObjective(frames, config, args.repeats, args.iteration_weight, args.no_path_penalty, compile)
 
@@ -157,7 +160,7 @@ def run_settings(args) -> dict:
     if args.problem != "path":
         settings.update(scenario=None, frames=None, frame=None, iteration_weight=None, no_path_penalty=None)
     elif args.objective == "episode":
-        settings.update(frame=None, iterations=None)
+        settings.update(frame=None, iterations=None, aggregate=None)
     else:
         settings.update(frames=None, iteration_weight=None, no_path_penalty=None)
     return settings

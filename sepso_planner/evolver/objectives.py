@@ -7,7 +7,9 @@ swarms as one batch with the random numbers of ``gen``.
 
 (a) :class:`LFVObjective`, the paper's Eq. fit_h: the lowest fitness the
     lower swarm reaches after T iterations on one fixed problem instance (a
-    benchmark function, or one frame of a scenario), averaged over K repeats.
+    benchmark function, or one frame of a scenario), averaged over K repeats
+    (arithmetic mean, or the geometric mean for heavy-tailed LFVs such as
+    Rosenbrock's, where one bad repeat would otherwise decide).
 (b) :class:`EpisodeObjective`, for dynamic planning: a short episode of a
     scenario planned with PI and AT on (:mod:`.episode`), scored per repeat as
 
@@ -51,12 +53,15 @@ class LFVObjective:
     iterations: int
     repeats: int = 1
     compile: bool = False
+    aggregate: str = "mean"  # or "geomean"
     name = "lfv"
 
     def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
         lfv = lower.run(self.problem, tables, self.repeats, self.iterations, self.particles, gen, self.compile)
+        lfv = lfv.double()  # (H, K)
+        score = lfv.log().mean(dim=1).exp() if self.aggregate == "geomean" else lfv.mean(dim=1)
         h, g, _ = np.shape(tables)
-        return Scores(lfv.double().mean(dim=1).cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
+        return Scores(score.cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
 
 
 @dataclass(frozen=True)
