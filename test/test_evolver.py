@@ -102,6 +102,8 @@ def test_evolver_improves_the_sphere_score_within_a_few_evolutions():
     assert records[-1].best_score < 0.5 * records[0].best_score
     assert all(a.best_score >= b.best_score for a, b in zip(records, records[1:]))
     assert records[0].evaluations == 16 * 8 * 5 * 60
+    table, score = workflow.select(repeats=3)
+    assert any(np.array_equal(table, t) for t in upper.personal_bests()) and np.isfinite(score)
 
 
 @pytest.fixture(scope="module")

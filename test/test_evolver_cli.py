@@ -52,7 +52,7 @@ def test_ros_arguments_are_ignored():
 
 
 def test_a_tiny_run_writes_yaml_csv_and_png_with_metadata(tmp_path):
-    code, out = run(tmp_path, "--ros-args", "-r", "__node:=evolve")
+    code, out = run(tmp_path, "--final-repeats", "2", "--ros-args", "-r", "__node:=evolve")
     assert code == 0
     hp = hyperparams.load(out, expect_groups=8)
     meta = hp.metadata
@@ -61,7 +61,8 @@ def test_a_tiny_run_writes_yaml_csv_and_png_with_metadata(tmp_path):
     assert {"scenario", "score", "date"} <= set(meta)
     rows = list(csv.DictReader((tmp_path / "log" / "history.csv").open()))
     assert [int(r["evolution"]) for r in rows] == [1, 2, 3]
-    assert float(rows[-1]["best_score"]) == pytest.approx(meta["score"])
+    assert float(rows[-1]["best_score"]) == pytest.approx(meta["best_score_seen"])
+    assert meta["final_repeats"] == 2 and np.isfinite(meta["score"])
     assert (tmp_path / "log" / "curve.png").read_bytes()[:4] == b"\x89PNG"
     with pytest.raises(ValueError, match="has 8 groups but the planner is configured for 4"):
         hyperparams.load(out, expect_groups=4)

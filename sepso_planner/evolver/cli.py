@@ -36,7 +36,7 @@ PROBLEMS = ("path", *problems.FUNCTIONS)
 # Run settings that a resumed run must share with its checkpoint.
 RUN_KEYS = ("problem", "objective", "scenario", "frames", "frame", "candidates_per_group", "repeats", "aggregate",
             "iterations",
-            "groups", "particles", "dims", "seed", "init", "iteration_weight", "no_path_penalty", "evolutions")
+            "final_repeats", "groups", "particles", "dims", "seed", "init", "iteration_weight", "no_path_penalty", "evolutions")
 
 
 def strip_ros_args(argv: list[str]) -> list[str]:
@@ -94,6 +94,8 @@ def build_parser() -> argparse.ArgumentParser:
     a("--dims", type=_positive, default=30, help="benchmark-function dimension (default 30)")
     a("--iteration-weight", type=_non_negative_float, default=0.005, help="episode: metres per iteration per frame")
     a("--no-path-penalty", type=_non_negative_float, default=10.0, help="episode: metres per frame without a free path")
+    a("--final-repeats", type=int, default=0, help="after the run, re-score every upper particle's best with this "
+      "many fresh repeats and keep the best by that (default 0: keep the best score seen)")
     a("--init", default="paper_dtpso", help="shipped set name or YAML path that starts as candidate 0, "
       "or 'none' (default paper_dtpso)")
     a("--device", default="auto", help="cpu, cuda, cuda:N or auto (default auto: CUDA when present)")
@@ -114,8 +116,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     args.objective = args.objective or ("episode" if path else "lfv")
     if args.objective == "episode" and not path:
         p.error("--objective episode needs --problem path")
-    if args.seed < 0 or args.threads < 0:
-        p.error("--seed and --threads must be >= 0")
+    if args.seed < 0 or args.threads < 0 or args.final_repeats < 0:
+        p.error("--seed, --threads and --final-repeats must be >= 0")
     if args.frame < 0:
         p.error("--frame must be >= 0")
     args.particles = args.particles or (170 if path else 10)
@@ -166,26 +168,32 @@ def run_settings(args) -> dict:
     return settings
 
 
-def metadata(args, settings: dict, score: float, evolutions: int) -> dict:
+def metadata(args, settings: dict, score: float, evolutions: int, best_seen: float) -> dict:
     """What the YAML file says about where its table came from."""
     return {
         "name": args.out.stem,
         "source": "sepso_planner evolve (HSEF: H-SEPSO over batched L-SEPSO)",
         **settings,
         "score": float(score),
+        "best_score_seen": float(best_seen),
         "evolutions": int(evolutions),
         "package_version": sepso_planner.__version__,
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
     }
 
 
-def write_outputs(args, workflow: Workflow, settings: dict) -> None:
-    """YAML (if any evolution finished), CSV, PNG and checkpoint from the last whole evolution."""
+def write_outputs(args, workflow: Workflow, settings: dict, chosen=None) -> None:
+    """YAML, CSV, PNG and checkpoint from the last whole evolution.
+
+    The YAML holds ``chosen`` (table, score) from the final selection, else
+    the best table seen; nothing is written before a first whole evolution.
+    """
     mon = workflow.monitor
     mon.load_state_dict(workflow.snapshot["monitor"])  # drop a half-recorded evolution
     if mon.best_table is not None:
-        table = np.round(mon.best_table, 6)
-        hyperparams.save(HyperParams(table, metadata(args, settings, mon.best_score, len(mon.records))), args.out)
+        table, score = chosen or (mon.best_table, mon.best_score)
+        meta = metadata(args, settings, score, len(mon.records), mon.best_score)
+        hyperparams.save(HyperParams(np.round(table, 6), meta), args.out)
     mon.write_csv(args.log_dir / "history.csv")
     mon.plot(args.log_dir / "curve.png", f"H-SEPSO on {args.problem} ({args.objective})")
     save_checkpoint(args.log_dir / "checkpoint.pt", workflow, settings)
@@ -197,7 +205,8 @@ def build_workflow(args, settings: dict, device: torch.device) -> Workflow:
                        generator(args.seed, 0, INIT_STREAM), start=args.init_table)
     workflow = Workflow(upper, objective, args.seed, device)
     if args.resume:
-        workflow.load_state_dict(load_checkpoint(args.log_dir / "checkpoint.pt", settings))
+        saved = load_checkpoint(args.log_dir / "checkpoint.pt", settings, ignore=("evolutions", "final_repeats"))
+        workflow.load_state_dict(saved)
     return workflow
 
 
@@ -225,13 +234,15 @@ def main(argv=None) -> int:
         return 2
     try:
         evolve(args, workflow, settings)
+        chosen = workflow.select(args.final_repeats) if args.final_repeats else None
     except KeyboardInterrupt:
         write_outputs(args, workflow, settings)
         print(f"\nevolve: interrupted after {workflow.snapshot['upper']['evolution']} of {args.evolutions} evolutions; "
               f"saved what it had to {args.out} and {args.log_dir} (continue with --resume)", file=sys.stderr)
         return 130
-    write_outputs(args, workflow, settings)
-    print(f"evolve: best score {workflow.monitor.best_score:.6g} after {workflow.evolution} evolutions; "
+    write_outputs(args, workflow, settings, chosen)
+    score = chosen[1] if chosen else workflow.monitor.best_score
+    print(f"evolve: score {score:.6g} after {workflow.evolution} evolutions (best seen {workflow.monitor.best_score:.6g}); "
           f"wrote {args.out}, {args.log_dir}/history.csv, curve.png, checkpoint.pt")
     return 0
 

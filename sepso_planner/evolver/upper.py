@@ -85,6 +85,10 @@ class UpperSwarm:
         self.state = swarm.move(state, self.params, w, r, self.lower, self.upper)
         self.evolution += 1
 
+    def personal_bests(self) -> np.ndarray:
+        """Every upper particle's best table so far ``(H, G, 6)`` (the team best among them)."""
+        return self._tables(self.state.pbest_x)
+
     def best(self) -> tuple[np.ndarray, float]:
         """The best table found so far ``(G, 6)`` and its score."""
         return self._tables(self.state.tbest_x)[0], float(self.state.tbest_f)

@@ -3,10 +3,16 @@
 Every evolution draws from generators derived from (run seed, evolution,
 stream), never from a running one, so a run resumed from a checkpoint draws
 exactly what the uninterrupted run would have and ends with the same table.
+
+A score is noisy (one or a few lower runs), so the best score seen is partly
+luck.  :meth:`Workflow.select` counters that after the run: it re-scores
+every upper particle's personal best on fresh draws with more repeats, in
+one batch, and the best by that score is the answer.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -16,7 +22,7 @@ import torch
 from .monitor import Monitor, Record
 from .upper import UpperSwarm
 
-LOWER_STREAM, UPPER_STREAM, INIT_STREAM = 0, 1, 2
+LOWER_STREAM, UPPER_STREAM, INIT_STREAM, SELECT_STREAM = 0, 1, 2, 3
 CHECKPOINT_FORMAT = 1
 
 
@@ -52,6 +58,14 @@ class Workflow:
         record = self.monitor.record(tables, result.scores, result.evaluations, time.perf_counter() - t0)
         self.snapshot = self.state_dict()
         return record
+
+    def select(self, repeats: int) -> tuple[np.ndarray, float]:
+        """Re-score the personal bests with ``repeats`` fresh runs each; the best table ``(G, 6)`` and its score."""
+        tables = self.upper.personal_bests()  # (H, G, 6)
+        objective = dataclasses.replace(self.objective, repeats=repeats)
+        result = objective.evaluate(tables, generator(self.seed, self.evolution, SELECT_STREAM, self.device))
+        i = int(np.argmin(np.where(np.isfinite(result.scores), result.scores, np.inf)))
+        return tables[i], float(result.scores[i])
 
     def state_dict(self) -> dict:
         return {"upper": self.upper.state_dict(), "monitor": self.monitor.state_dict()}
