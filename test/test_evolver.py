@@ -137,3 +137,11 @@ def test_episode_scores_are_finite_and_punish_a_set_that_never_finds_a_free_path
     assert per_frame["free"][:, 0].all() and not per_frame["free"][:, 1].any()
     assert scores.scores[1] > scores.scores[0] + 3 * objective.no_path_penalty / 4
     assert per_frame["iterations"][:, 1, 0].tolist() == [small_path_config.iteration_budget] * 3
+
+
+def test_frame_step_keeps_every_nth_frame(small_path_config):
+    every = problems.scenario_frames("paper", 5, small_path_config, "cpu")
+    stepped = problems.scenario_frames("paper", 3, small_path_config, "cpu", step=2)
+    for a, b in zip(stepped, every[::2]):
+        torch.testing.assert_close(a.tensors.start, b.tensors.start)
+        torch.testing.assert_close(a.tensors.edge_c, b.tensors.edge_c)

@@ -112,7 +112,8 @@ def run_one(function: str, algorithm: str, args, device) -> dict | None:
     if algorithm == "DPPSO":
         cpu_gen = torch.Generator().manual_seed(args.seed)
         t0 = time.perf_counter()
-        values = np.array([run_per_particle(problem, table, n, args.iterations, cpu_gen) for _ in range(args.dppso_trials)])
+        trials = range(args.dppso_trials)
+        values = np.array([run_per_particle(problem, table, n, args.iterations, cpu_gen) for _ in trials])
         return summarise(function, algorithm, values, time.perf_counter() - t0, args.dppso_trials, args.iterations)
     values, seconds = run_tensor(problem, table, n, args.trials, args.iterations, gen, args.compile)
     return summarise(function, algorithm, values, seconds, args.trials, args.iterations)

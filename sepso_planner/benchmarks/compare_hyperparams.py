@@ -66,7 +66,8 @@ def compare(names, seeds, frames, base: PlannerConfig) -> list[dict]:
 
 
 def format_table(rows: list[dict]) -> str:
-    head = f"{'set':<20}{'frames':>7}{'seeds':>6}{'length m':>10}{'± seeds':>9}{'iter/frame':>11}{'ms/frame':>10}{'not free':>9}"
+    head = (f"{'set':<20}{'frames':>7}{'seeds':>6}{'length m':>10}{'± seeds':>9}{'iter/frame':>11}"
+            f"{'ms/frame':>10}{'not free':>9}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(

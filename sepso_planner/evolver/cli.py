@@ -33,10 +33,13 @@ from .upper import UpperSwarm
 from .workflow import INIT_STREAM, Workflow, generator, load_checkpoint, save_checkpoint
 
 PROBLEMS = ("path", *problems.FUNCTIONS)
-# Run settings that a resumed run must share with its checkpoint.
-RUN_KEYS = ("problem", "objective", "scenario", "frames", "frame", "candidates_per_group", "repeats", "aggregate",
-            "iterations",
-            "final_repeats", "groups", "particles", "dims", "seed", "init", "iteration_weight", "no_path_penalty", "evolutions")
+# The settings that define a run: stored in checkpoints and YAML metadata; a resumed
+# run must share them all but evolutions and final_repeats.
+RUN_KEYS = (
+    "problem", "objective", "scenario", "frames", "frame_step", "frame", "candidates_per_group", "repeats",
+    "aggregate", "iterations", "final_repeats", "groups", "particles", "dims", "seed", "init",
+    "iteration_weight", "no_path_penalty", "evolutions",
+)
 
 
 def strip_ros_args(argv: list[str]) -> list[str]:
@@ -80,6 +83,8 @@ def build_parser() -> argparse.ArgumentParser:
       "episode (path only): a dynamic episode with PI and AT (default: episode for path, lfv otherwise)")
     a("--scenario", default="paper", help="scenario name or YAML path for --problem path (default paper)")
     a("--frames", type=_positive, default=20, help="episode frames (default 20)")
+    a("--frame-step", type=_positive, default=1, help="episode: plan every N-th frame, so 30 frames with "
+      "step 3 span the paper's 100-frame run (default 1)")
     a("--frame", type=int, default=0, help="the frame --objective lfv uses on a scenario (default 0)")
     a("--evolutions", type=_positive, default=50, help="upper iterations in all (default 50)")
     a("--candidates-per-group", type=_positive, default=10, help="upper particles per upper group M; "
@@ -152,7 +157,7 @@ def build_objective(args, device: torch.device):
     if args.objective == "lfv":
         frame = problems.scenario_frames(args.scenario, args.frame + 1, config, device)[args.frame]
         return LFVObjective(frame, args.particles, args.iterations, args.repeats, compile, args.aggregate)
-    frames = tuple(problems.scenario_frames(args.scenario, args.frames, config, device))
+    frames = tuple(problems.scenario_frames(args.scenario, args.frames, config, device, step=args.frame_step))
     return EpisodeObjective(frames, config, args.repeats, args.iteration_weight, args.no_path_penalty, compile)
 
 
@@ -160,11 +165,12 @@ def run_settings(args) -> dict:
     """The settings that define a run (stored in checkpoints and the YAML metadata)."""
     settings = {k: getattr(args, k) for k in RUN_KEYS}
     if args.problem != "path":
-        settings.update(scenario=None, frames=None, frame=None, iteration_weight=None, no_path_penalty=None)
+        settings.update(scenario=None, frames=None, frame_step=None, frame=None, iteration_weight=None,
+                        no_path_penalty=None)
     elif args.objective == "episode":
         settings.update(frame=None, iterations=None, aggregate=None)
     else:
-        settings.update(frames=None, iteration_weight=None, no_path_penalty=None)
+        settings.update(frames=None, frame_step=None, iteration_weight=None, no_path_penalty=None)
     return settings
 
 
@@ -242,8 +248,8 @@ def main(argv=None) -> int:
         return 130
     write_outputs(args, workflow, settings, chosen)
     score = chosen[1] if chosen else workflow.monitor.best_score
-    print(f"evolve: score {score:.6g} after {workflow.evolution} evolutions (best seen {workflow.monitor.best_score:.6g}); "
-          f"wrote {args.out}, {args.log_dir}/history.csv, curve.png, checkpoint.pt")
+    print(f"evolve: score {score:.6g} after {workflow.evolution} evolutions "
+          f"(best seen {workflow.monitor.best_score:.6g}); wrote {args.out}, {args.log_dir}/history.csv, curve.png, checkpoint.pt")
     return 0
 
 

@@ -119,7 +119,8 @@ def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: Planne
     """Plan one frame for every member from its ``prior`` ``(D, B)`` (``None``: no PI)."""
     b, budget = batch.members, config.iteration_budget
     state = lower.init_members(*initial_swarm(gen, batch, params, problem, prior, config), b)
-    free_x, free_f = state.x[:, ::batch.groups, 0].clone(), torch.full((b,), math.inf, dtype=state.x.dtype, device=state.x.device)
+    free_x = state.x[:, ::batch.groups, 0].clone()  # (D, B) placeholders until a free particle is seen
+    free_f = torch.full((b,), math.inf, dtype=state.x.dtype, device=state.x.device)  # (B,)
     answer_x, answer_f = free_x.clone(), free_f.clone()  # frozen answers of stopped members
     at = _Truncation(config, b)
     step = compiled_planning_iteration if compile else planning_iteration

@@ -88,7 +88,7 @@ def iteration(state, params, w, r, lower, upper, problem, members):
 compiled_iteration = torch.compile(iteration, dynamic=False, fullgraph=True)
 
 
-def initial_swarm(gen: torch.Generator, batch: Batch, params: GroupParams, lower, upper) -> tuple[torch.Tensor, torch.Tensor]:
+def initial_swarm(gen: torch.Generator, batch: Batch, params: GroupParams, lower, upper):
     """Positions uniform in the box and velocities uniform in ``±v_max/2``, both ``(D, B·G, N)``, as the planner's."""
     d = lower.shape[0]
     span = (upper - lower)[:, None, None]  # (D, 1, 1)

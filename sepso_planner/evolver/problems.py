@@ -97,7 +97,8 @@ class PathProblem:
         return self.evaluate_contacts(x)[0]
 
 
-def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity: int, device, dtype=torch.float32) -> PathProblem:
+def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity: int, device,
+                     dtype=torch.float32) -> PathProblem:
     """The path problem the planner solves for one frame (same search box, penalty and edge padding)."""
     st = scene.to_tensors(capacity, device, dtype)
     as_t = lambda p: torch.as_tensor(p, dtype=dtype, device=device)  # noqa: E731
@@ -108,12 +109,14 @@ def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity:
     return PathProblem(tensors, lower, upper, config.alpha, config.beta, scene.robot_radius)
 
 
-def scenario_frames(name: str, count: int, config: PlannerConfig, device, dtype=torch.float32) -> list[PathProblem]:
-    """The first ``count`` frames of scenario ``name`` as path problems with one edge capacity."""
+def scenario_frames(name: str, count: int, config: PlannerConfig, device, dtype=torch.float32,
+                    step: int = 1) -> list[PathProblem]:
+    """Frames 0, step, 2·step, ... (``count`` of them) of scenario ``name`` as path problems with one edge capacity."""
     sim = DynamicScene(scenario_io.load(name))
     frames = []
     for _ in range(count):
         frames.append((sim.planning_scene(), *sim.start_goal()))
-        sim.step()
+        for _ in range(step):
+            sim.step()
     capacity = config.edge_capacity or edge_capacity_for(max(scene.num_edges for scene, _, _ in frames))
     return [path_problem_for(scene, s, g, config, capacity, device, dtype) for scene, s, g in frames]
