@@ -102,16 +102,15 @@ class _Truncation:
         self.history: deque[np.ndarray] = deque(maxlen=config.truncation_window)  # each (B,) float64
         self.stopped_at = np.zeros(members, dtype=int)  # 0: still running
 
-    def newly_stopped(self, k: int, tbest_f: np.ndarray, free_f: np.ndarray) -> np.ndarray:
-        """Members that AT stops after iteration ``k`` (0-based): the planner's test, per member."""
+    def observe(self, k: int, tbest_f: np.ndarray, free_f: np.ndarray) -> None:
+        """Stop the members that the planner's AT test stops after iteration ``k`` (0-based)."""
         cfg = self.config
         self.history.append(tbest_f)
         if not cfg.use_at or k + 1 < cfg.min_iterations:
-            return np.zeros_like(self.stopped_at, dtype=bool)
+            return
         still = np.std(np.stack(self.history), axis=0) < cfg.delta
         stop = (self.stopped_at == 0) & (free_f <= tbest_f) & still
         self.stopped_at[stop] = k + 1
-        return stop
 
 
 def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: PlannerConfig,
@@ -132,7 +131,7 @@ def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: Planne
         answer_x = torch.where(running, free_x, answer_x)
         answer_f = torch.where(running, free_f, answer_f)
         tbest_f, f = state.tbest_f.double().cpu().numpy(), free_f.double().cpu().numpy()
-        at.newly_stopped(k, tbest_f, f)
+        at.observe(k, tbest_f, f)
         if (at.stopped_at > 0).all():
             break
     tbest_x = state.tbest_x[:, ::batch.groups, 0]  # (D, B)
@@ -144,10 +143,10 @@ def _answers(problem, config, free_x, free_f, tbest_x, tbest_f, iterations) -> F
     """The planner's answer per member: the best free path (string-pulled), else the team best."""
     free = torch.isfinite(free_f).cpu().numpy()
     x = torch.where(torch.isfinite(free_f), free_x, tbest_x).double().cpu().numpy()  # (D, B)
-    w = config.waypoints
-    t = problem.tensors
-    start, goal = t.start.double().cpu().numpy(), t.goal.double().cpu().numpy()
-    paths = np.stack([np.vstack([start, x[:, j].reshape(2, w).T, goal]) for j in range(x.shape[1])])  # (B, W+2, 2)
+    w, b = config.waypoints, x.shape[1]
+    inner = np.stack([x[:w].T, x[w:].T], axis=2)  # (B, W, 2)
+    ends = [np.broadcast_to(p.double().cpu().numpy(), (b, 1, 2)) for p in (problem.tensors.start, problem.tensors.goal)]
+    paths = np.concatenate([ends[0], inner, ends[1]], axis=1)  # (B, W + 2, 2)
     if config.shortcut:
         for j in np.flatnonzero(free):
             paths[j] = _shortcut(paths[j], problem)
