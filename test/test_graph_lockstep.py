@@ -37,13 +37,14 @@ def run(tmp_path_factory):
         logs = {name: nodes.log(name) for name in processes.NODES}
     g.close()
     assert done and not nodes.failed() or len(recorder.completed) >= FRAMES, logs
-    yield recorder.completed[:FRAMES], diagnostics, codes, logs
+    frames = sorted(recorder.completed, key=lambda f: f.stamp)[:FRAMES]  # completion order may differ
+    yield frames, diagnostics, codes, logs
 
 
 def test_every_frame_gets_a_path(run):
     frames, *_ = run
     assert len(frames) == FRAMES
-    assert [f.status["status"] for f in frames] == ["OK"] * FRAMES
+    assert [f.status["status"] for f in frames] == ["OK"] * FRAMES, [f.status for f in frames if f.status["status"] != "OK"]
     assert all(f.path is not None for f in frames)
 
 
@@ -60,8 +61,8 @@ def test_paths_are_free_against_the_sims_own_obstacles_checked_with_shapely(run)
 def test_frames_are_consecutive_sim_frames(run):
     """Lockstep: no frame is skipped, so the start moves 3 cm per frame as in the paper."""
     frames, *_ = run
-    steps = [abs(b.start[1] - a.start[1]) for a, b in zip(frames, frames[1:])]
-    assert all(abs(s - 0.03) < 1e-9 or s < 0.03 for s in steps)  # 3 cm, or less at a bounce
+    steps = [abs(b.start[1] - a.start[1]) for a, b in zip(frames, frames[1:])]  # (FRAMES - 1,)
+    assert all(abs(s - 0.03) < 1e-9 or s < 0.03 for s in steps), steps  # 3 cm, or less at a bounce
     assert sum(abs(s - 0.03) < 1e-9 for s in steps) >= len(steps) - 3
 
 

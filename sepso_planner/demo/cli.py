@@ -77,7 +77,7 @@ def record_run(args, bounds, nodes) -> tuple[list, float]:
             break
     wall = time.monotonic() - t0
     recorder.destroy_node()
-    return recorder.completed[: args.frames], wall
+    return sorted(recorder.completed, key=lambda r: r.stamp)[: args.frames], wall
 
 
 def write_outputs(args, records, bounds) -> None:
