@@ -51,7 +51,10 @@ def table_for(algorithm: str, function: str) -> np.ndarray | None:
 
 
 def run_tensor(problem, table: np.ndarray, particles: int, trials: int, iterations: int, gen, compile: bool):
-    """Final best values ``(trials,)`` and seconds of one batched run of every trial."""
+    """Final best values ``(trials,)`` and seconds of one batched run of every trial (compiling excluded)."""
+    if compile:
+        warm = torch.Generator(device=problem.lower.device).manual_seed(0)
+        lower.run(problem, table[None], trials, 1, particles, warm, compile)
     t0 = time.perf_counter()
     best = lower.run(problem, table[None], trials, iterations, particles, gen, compile)[0]  # (trials,)
     values = best.double().cpu().numpy()
