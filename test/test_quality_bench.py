@@ -1,0 +1,75 @@
+"""Quality benchmark: a one-frame smoke run, and the shapely check agreeing with the engine's."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+import torch
+
+from sepso_planner.benchmarks import quality
+from sepso_planner.benchmarks.shapely_check import path_collides
+from sepso_planner.geometry import contact_count
+from sepso_planner.scene import Bounds, Obstacle, Scene
+
+JSON_KEYS = {
+    "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s",
+    "length_ratio_to_optimum", "frames_colliding", "frames_no_path",
+}
+SQUARE = ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))
+PATHS = {  # name: (path (P, 2), touches or enters the square)
+    "through": ([(0.0, 1.5), (3.0, 1.5)], True),
+    "beside": ([(0.0, 0.5), (3.0, 0.5)], False),
+    "bends around": ([(0.0, 0.5), (2.5, 0.5), (2.5, 3.0)], False),
+    "touches a vertex": ([(0.0, 0.0), (3.0, 3.0)], True),
+    "grazes a vertex": ([(0.0, 2.0), (1.0, 2.0), (1.0, 3.0)], True),
+    "along an edge": ([(0.0, 1.0), (3.0, 1.0)], True),
+    "inside": ([(1.2, 1.2), (1.8, 1.8)], True),
+    "ends on the boundary": ([(0.0, 1.5), (1.0, 1.5)], True),
+}
+
+
+def test_one_frame_smoke_run_writes_table_csv_png_and_json(tmp_path, capsys):
+    out, js = tmp_path / "out", tmp_path / "rows.json"
+    rc = quality.main(["--frames", "1", "--scenarios", "paper", "--no-compile", "--threads", "1",
+                       "--out", str(out), "--json", str(js)])
+    assert rc == 0
+    table = capsys.readouterr().out
+    for planner in quality.PLANNERS:
+        assert planner in table
+    rows = json.loads(js.read_text())
+    assert [r["planner"] for r in rows] == list(quality.PLANNERS)
+    for r in rows:
+        assert JSON_KEYS <= set(r) and r["scenario"] == "paper" and r["frames"] == 1
+    optimum = next(r for r in rows if r["planner"] == quality.OPTIMUM)
+    assert optimum["length_ratio_to_optimum"] == pytest.approx(1.0) and optimum["frames_no_path"] == 0
+    with open(out / "quality.csv") as fh:
+        assert len(list(csv.DictReader(fh))) == len(quality.PLANNERS)
+    assert (out / "quality.png").stat().st_size > 0
+
+
+def test_unknown_scenario_is_a_clean_error(tmp_path, capsys):
+    assert quality.main(["--frames", "1", "--scenarios", "no_such_scene", "--out", str(tmp_path)]) == 2
+    assert "no_such_scene" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("radius", [0.0, 0.1])
+def test_shapely_check_agrees_with_the_engine_contact_count(radius):
+    scene = Scene((Obstacle("square", SQUARE),), Bounds(-1, -1, 4, 4), radius)
+    tensors = scene.to_tensors(16, "cpu", torch.float64)
+    for name, (path, touches) in PATHS.items():
+        engine = float(contact_count(torch.tensor([path], dtype=torch.float64), tensors, radius)[0]) > 0
+        independent = path_collides(np.array(path), [SQUARE], radius)
+        assert engine == independent, name
+        if radius == 0:
+            assert independent == touches, name
+
+
+def test_shapely_check_agrees_with_the_engine_on_a_batch_of_random_paths():
+    rng = np.random.default_rng(42)
+    scene = Scene((Obstacle("square", SQUARE),), Bounds(-1, -1, 4, 4))
+    tensors = scene.to_tensors(16, "cpu", torch.float64)
+    paths = rng.uniform(-0.5, 3.5, (200, 4, 2))  # (B, P, 2)
+    engine = (contact_count(torch.as_tensor(paths), tensors, 0.0) > 0).numpy()
+    independent = np.array([path_collides(p, [SQUARE]) for p in paths])
+    np.testing.assert_array_equal(engine, independent)
