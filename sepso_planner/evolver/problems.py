@@ -37,15 +37,31 @@ def rosenbrock(x: torch.Tensor) -> torch.Tensor:
 
 
 def rastrigin(x: torch.Tensor) -> torch.Tensor:
-    """BF3, the Rastrigin function: ``(D, ...) -> (...)``."""
-    return (x * x - 10.0 * torch.cos(2.0 * math.pi * x) + 10.0).sum(0)
+    """BF3, the Rastrigin function: ``(D, ...) -> (...)``.
+
+    Written as x² + 20·sin²(πx), which equals x² - 10·cos(2πx) + 10 but keeps
+    its precision near the optimum (the textbook form cancels to exactly 0
+    in float32 once |x| < 1e-4).
+    """
+    s = torch.sin(math.pi * x)
+    return (x * x + 20.0 * s * s).sum(0)
 
 
 def griewank(x: torch.Tensor) -> torch.Tensor:
-    """BF4, the Griewank function: ``(D, ...) -> (...)``."""
+    """BF4, the Griewank function: ``(D, ...) -> (...)``.
+
+    ``1 - prod(cos θ_i)`` is taken as ``-expm1(sum(log1p(-2 sin²(θ_i / 2))))``
+    while every cosine is positive, so it too keeps its precision near the
+    optimum instead of cancelling to 0 in float32.
+    """
     d = x.shape[0]
     i = torch.arange(1, d + 1, dtype=x.dtype, device=x.device).view(d, *([1] * (x.dim() - 1)))  # (D, 1, ...)
-    return (x * x).sum(0) / 4000.0 - torch.cos(x / i.sqrt()).prod(0) + 1.0
+    theta = x / i.sqrt()
+    half = torch.sin(0.5 * theta)
+    cos = 1.0 - 2.0 * half * half  # (D, ...) cos θ
+    near = -torch.expm1(torch.log1p(-2.0 * half * half).sum(0))
+    one_minus_prod = torch.where((cos > 0).all(0), near, 1.0 - cos.prod(0))
+    return (x * x).sum(0) / 4000.0 + one_minus_prod
 
 
 FUNCTIONS: dict[str, Callable[[torch.Tensor], torch.Tensor]] = {
