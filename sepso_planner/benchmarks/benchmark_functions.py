@@ -2,8 +2,9 @@
 
 BF1-BF4 (Sphere, Rosenbrock, Rastrigin, Griewank) in D = 30 on
 [-600, 600]^D with 80 particles and 1400 iterations, one row per function
-and algorithm: the final best value over the trials (mean, spread, and the
-geometric mean the paper's figures show) and the running time.
+and algorithm: the final best value over the trials (mean, spread, the
+geometric mean the paper's figures show, which is 0 once a trial reaches
+exactly 0, and the median) and the running time.
 
     PSO    one group of 80, Table hyper1 (paper_pso), tensor form
     DPPSO  8 groups of 10, Table hyper8 (paper_dtpso), fitness and motion one
@@ -94,6 +95,7 @@ def summarise(function: str, algorithm: str, values: np.ndarray, seconds: float,
         "mean": float(values.mean()),
         "std": float(values.std()),
         "geomean": geomean,
+        "median": float(np.median(values)),
         "min": float(values.min()),
         "max": float(values.max()),
         "seconds_total": float(seconds),
@@ -123,13 +125,13 @@ def run_one(function: str, algorithm: str, args, device) -> dict | None:
 
 
 def format_table(rows: list[dict]) -> str:
-    head = (f"{'function':<11}{'algorithm':<10}{'trials':>7}{'mean':>11}{'std':>11}{'geomean':>11}"
+    head = (f"{'function':<11}{'algorithm':<10}{'trials':>7}{'mean':>11}{'std':>11}{'geomean':>11}{'median':>11}"
             f"{'min':>11}{'max':>11}{'s/trial':>9}{'s/1400 it':>10}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
             f"{r['function']:<11}{r['algorithm']:<10}{r['trials']:>7}{r['mean']:>11.4g}{r['std']:>11.3g}"
-            f"{r['geomean']:>11.4g}{r['min']:>11.4g}{r['max']:>11.4g}{r['seconds_per_trial']:>9.3f}"
+            f"{r['geomean']:>11.4g}{r['median']:>11.4g}{r['min']:>11.4g}{r['max']:>11.4g}{r['seconds_per_trial']:>9.3f}"
             f"{r['seconds_per_1400']:>10.2f}"
         )
     return "\n".join(lines)

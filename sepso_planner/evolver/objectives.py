@@ -59,7 +59,7 @@ class LFVObjective:
     def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
         lfv = lower.run(self.problem, tables, self.repeats, self.iterations, self.particles, gen, self.compile)
         lfv = lfv.double()  # (H, K)
-        tiny = torch.finfo(lfv.dtype).tiny  # an exact 0 must not make the geometric mean 0
+        tiny = torch.finfo(lfv.dtype).tiny  # an exact 0 (optimum reached to underflow) ranks first, but not as 0
         score = lfv.clamp_min(tiny).log().mean(dim=1).exp() if self.aggregate == "geomean" else lfv.mean(dim=1)
         h, g, _ = np.shape(tables)
         return Scores(score.cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
