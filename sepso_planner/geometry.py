@@ -39,12 +39,16 @@ def contact_count_lanes(
     (path segment, obstacle edge) pairs that properly cross or come within
     ``radius`` of each other (touching included), plus, for every path point,
     the number of polygons containing it, which catches a segment lying
-    wholly inside an obstacle.  For ``radius == 0`` and paths in general
-    position it equals the paper's crossing count Q.
+    wholly inside an obstacle (and grades how deep a path is in one).  For
+    ``radius == 0`` and paths in general position it equals the paper's
+    crossing count Q.
 
     Two segments are within ``r`` iff they properly cross or an endpoint of
-    one is within ``r`` of the other; an endpoint-to-endpoint distance is
-    tested once, as a path point against the edge that starts at the vertex.
+    one is within ``r`` of the other.  Everything is computed per (segment,
+    edge) pair and summed at once, so no ``(P, E, B)`` buffer is stored: the
+    segment's start point against the edge (and its winding), the edge's
+    start vertex against the segment (its end vertex is the next edge's
+    start); the path's last point is tested on its own.
 
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
@@ -55,42 +59,43 @@ def contact_count_lanes(
         ``(B,)`` float tensor of counts.
     """
     reach2 = (radius + CONTACT_TOLERANCE) ** 2
-    px, py = px[:, None, :], py[:, None, :]  # (P, 1, B)
     cx, cy = edge_c[None, :, 0, None], edge_c[None, :, 1, None]  # (1, E, 1)
-    dx, dy = edge_d[None, :, 0, None], edge_d[None, :, 1, None]
-    ex, ey = dx - cx, dy - cy  # (1, E, 1) edge vectors
+    dy = edge_d[None, :, 1, None]  # (1, E, 1) exact, so neighbouring edges agree on a vertex's side of a ray
+    ex, ey = edge_d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
     ee = ex * ex + ey * ey
-    ax, ay = px[:-1], py[:-1]  # (S, 1, B) segment starts
-    ux, uy = px[1:] - ax, py[1:] - ay  # (S, 1, B) segment vectors
-    uu = ux * ux + uy * uy
+    # Kept as float: inductor vectorises a float buffer far better than a bool one.
+    valid = edge_valid.to(px.dtype)[None, :, None]  # (1, E, 1)
 
-    # Proper crossings: each edge's ends strictly on opposite sides of the
-    # segment's line, and the segment's ends strictly on opposite sides of the edge's.
+    def near_edge(qx, qy):
+        """Point q ``(K, 1, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
+        qcx, qcy = qx - cx, qy - cy  # (K, E, B)
+        t = ex * qcy - ey * qcx
+        dot = ex * qcx + ey * qcy
+        near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee)) | (qcx * qcx + qcy * qcy <= reach2)
+        # Winding number around counter-clockwise polygons (ray towards +x):
+        # summed over all edges, the number of polygons that contain q.
+        up = ((cy <= qy) & (dy > qy) & (t > 0)).to(qx.dtype)
+        down = ((dy <= qy) & (cy > qy) & (t < 0)).to(qx.dtype)
+        return near.to(qx.dtype) * valid + up - down, t
+
+    ax, ay = px[:-1, None, :], py[:-1, None, :]  # (S, 1, B) segment starts
+    ux, uy = px[1:, None, :] - ax, py[1:, None, :] - ay  # (S, 1, B) segment vectors
+    uu = ux * ux + uy * uy
+    point_a, t_a = near_edge(ax, ay)  # (S, E, B)
+    # Proper crossings: the edge's ends strictly on opposite sides of the
+    # segment's line, and the segment's ends strictly on opposite sides of
+    # the edge's (d = c + e and b = a + u give the far-end sides from k).
     acx, acy = cx - ax, cy - ay  # (S, E, B)
     s_c = ux * acy - uy * acx
-    s_d = ux * (dy - ay) - uy * (dx - ax)
-    pcx, pcy = px - cx, py - cy  # (P, E, B)
-    t_p = ex * pcy - ey * pcx
-    proper = (s_c * s_d < 0) & (t_p[:-1] * t_p[1:] < 0)  # (S, E, B)
-
+    k = ux * ey - uy * ex
+    proper = (s_c * (s_c + k) < 0) & (t_a * (t_a - k) < 0)
     # Edge start vertex within reach of the segment's interior (a zero-length
-    # segment has none; its point is tested as a path point below).
+    # segment has none; its point is tested as a path point).
     dot_c = ux * acx + uy * acy
-    near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)  # (S, E, B)
-    # Path point within reach of the edge (interior or its start vertex).
-    # Kept as float: inductor vectorises a float buffer far better than a bool one.
-    dot_p = ex * pcx + ey * pcy
-    near_p = (
-        ((t_p * t_p <= reach2 * ee) & (dot_p >= 0) & (dot_p <= ee)) | (pcx * pcx + pcy * pcy <= reach2)
-    ).to(px.dtype)  # (P, E, B)
-    hit = torch.maximum((proper | near_c).to(px.dtype), torch.maximum(near_p[:-1], near_p[1:]))
-    pair_hits = (hit * edge_valid.to(px.dtype)[None, :, None]).sum(dim=(0, 1))  # (B,)
-
-    # Winding number around counter-clockwise polygons (ray towards +x); the
-    # sum over all edges counts, per point, the polygons that contain it.
-    up = ((cy <= py) & (dy > py) & (t_p > 0)).to(px.dtype)  # (P, E, B)
-    down = ((dy <= py) & (cy > py) & (t_p < 0)).to(px.dtype)
-    return pair_hits + (up - down).sum(dim=(0, 1))
+    near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)
+    pair = (proper | near_c).to(px.dtype) * valid + point_a  # (S, E, B)
+    point_last, _ = near_edge(px[-1:, None, :], py[-1:, None, :])  # (1, E, B)
+    return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
 
 def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
