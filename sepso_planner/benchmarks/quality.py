@@ -93,8 +93,8 @@ def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outco
         "sepso_paper": timed(sepso_plan(base.with_changes(shortcut=False), frames[0][0]), frames),
         "visibility_graph": timed(optimum_plan, frames),
     }
-    budget = float(np.mean([o.seconds for o in runs["sepso_default"]]))
-    runs["rrt_star"] = timed(lambda *f: SamplingPeer(budget, seed).plan(*f).waypoints, frames)
+    peer = SamplingPeer(float(np.mean([o.seconds for o in runs["sepso_default"]])), seed)
+    runs["rrt_star"] = timed(lambda *frame: peer.plan(*frame).waypoints, frames)
     return runs
 
 

@@ -47,7 +47,7 @@ class SamplingPeer:
 
     def __init__(self, budget_s: float, seed: int = 0, resolution: float = RESOLUTION):
         ou.setLogLevel(ou.LOG_NONE)
-        ou.RNG.setSeed(seed + 1)  # OMPL reserves seed 0
+        ou.RNG.setSeed(seed + 1)  # OMPL reserves 0; only a call before its first sampler takes effect
         self.budget_s = budget_s
         self.resolution = resolution
 

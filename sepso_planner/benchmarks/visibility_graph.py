@@ -149,11 +149,11 @@ def candidate_pairs(rings: Rings, nodes: np.ndarray, vertex_of: np.ndarray) -> t
 
 
 def segments_blocked(rings: Rings, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """True for each segment ``a -> b`` ``(S, 2)`` that enters the interior of some polygon.
+    """True for each segment ``a -> b`` ``(S, 2)`` that enters the interior of some obstacle.
 
-    Segments go in chunks; for each, only the polygons whose bounding box it
+    Segments go in chunks; for each, only the rings whose bounding box it
     passes through and whose vertices its line separates are tested vertex
-    by vertex (a polygon on one closed side of the line cannot be entered).
+    by vertex (a ring on one closed side of the line cannot be crossed).
     """
     blocked = np.zeros(len(a), dtype=bool)
     if len(rings.xy) == 0:
@@ -161,7 +161,7 @@ def segments_blocked(rings: Rings, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     step = max(1, CHUNK // len(rings.lo))
     for k in range(0, len(a), step):
         ca, cb = a[k:k + step], b[k:k + step]
-        s, o = np.nonzero(slab_overlap(ca, cb, rings.lo, rings.hi))  # (segment, polygon) pairs
+        s, o = np.nonzero(slab_overlap(ca, cb, rings.lo, rings.hi))  # (segment, ring) pairs
         s, v = separated_vertices(rings, ca, cb, s, o)
         hit = pair_enters(rings, ca[s], cb[s], v)
         blocked[k + s[hit]] = True
@@ -169,11 +169,11 @@ def segments_blocked(rings: Rings, a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def separated_vertices(rings: Rings, a, b, s: np.ndarray, o: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Expand (segment, polygon) pairs to (segment, vertex) pairs, keeping polygons the segment's line cuts."""
+    """Expand (segment, ring) pairs to (segment, vertex) pairs, keeping the rings the segment's line cuts."""
     counts = np.diff(rings.offsets)[o]
     if counts.sum() == 0:
         return s, o
-    block = np.cumsum(counts) - counts  # (K,) first pair of each (segment, polygon)
+    block = np.cumsum(counts) - counts  # (K,) first pair of each (segment, ring)
     s_v = np.repeat(s, counts)
     v = np.repeat(rings.offsets[o] - block, counts) + np.arange(counts.sum())  # (T,)
     u, q = b[s_v] - a[s_v], rings.xy[v] - a[s_v]  # (T, 2)
@@ -198,7 +198,7 @@ def slab_overlap(a: np.ndarray, b: np.ndarray, lo: np.ndarray, hi: np.ndarray) -
 
 
 def pair_enters(rings: Rings, a: np.ndarray, b: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """For pairs of segment ``a -> b`` ``(T, 2)`` and vertex ``v`` ``(T,)``: does the segment enter the polygon there?
+    """For pairs of segment ``a -> b`` ``(T, 2)`` and vertex ``v`` ``(T,)``: does the segment enter the obstacle there?
 
     Entering happens at a proper crossing of the edge starting at ``v``, at
     ``v`` itself when the segment passes through it into the interior angle,
