@@ -168,9 +168,9 @@ def run_settings(args) -> dict:
         settings.update(scenario=None, frames=None, frame_step=None, frame=None, iteration_weight=None,
                         no_path_penalty=None)
     elif args.objective == "episode":
-        settings.update(frame=None, iterations=None, aggregate=None)
+        settings.update(dims=None, frame=None, iterations=None, aggregate=None)
     else:
-        settings.update(frames=None, frame_step=None, iteration_weight=None, no_path_penalty=None)
+        settings.update(dims=None, frames=None, frame_step=None, iteration_weight=None, no_path_penalty=None)
     return settings
 
 
