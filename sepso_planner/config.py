@@ -35,7 +35,9 @@ class PlannerConfig:
     beta: float = 4.0  # penalty exponent
     use_pi: bool = True
     use_at: bool = True
-    shortcut: bool = True  # string-pull the answer over its own points (off: the paper's raw output)
+    shortcut: bool = True  # polish the answer: shortcut, then tighten (off: the paper's raw output)
+    refine_rounds: int = 8  # tightening sweeps of the polish (0: shortcut only)
+    polish_group_bests: bool = True  # also polish each group's best and return the shortest free result
     device: str = "auto"
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
@@ -48,6 +50,8 @@ class PlannerConfig:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         if self.max_iterations is not None and (not isinstance(self.max_iterations, int) or self.max_iterations < 1):
             raise ValueError(f"max_iterations must be a positive integer or None, got {self.max_iterations!r}")
+        if isinstance(self.refine_rounds, bool) or not isinstance(self.refine_rounds, int) or self.refine_rounds < 0:
+            raise ValueError(f"refine_rounds must be a non-negative integer, got {self.refine_rounds!r}")
         if self.edge_capacity is not None and (not isinstance(self.edge_capacity, int) or self.edge_capacity < 1):
             raise ValueError(f"edge_capacity must be a positive integer or None, got {self.edge_capacity!r}")
         _check_range("gamma", self.gamma, 0.0, 1.0)

@@ -5,7 +5,9 @@ the previous best path for PI (a fraction γ of every group is seeded around
 it; the first call, or one after ``reset()``, seeds around the straight line).
 AT stops a plan once the best fitness has varied by less than δ (standard
 deviation over the last TW iterations) and the best path is collision-free.
-Whatever stops it, the answer is the best collision-free path seen, if any.
+Whatever stops it, the answer is the best collision-free path seen, if any,
+polished (:mod:`sepso_planner.refine`) together with the group bests: the
+shortest polished candidate that passes the exact check is returned.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from .geometry import contact_count, contact_count_lanes, points_in_collision
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, evaluate
 from .scene import Scene, edge_capacity_for
-from .shortcut import shortcut_path
+from .refine import polish
 from .status import PlanResult, PlanStatus
 
 
@@ -73,6 +75,7 @@ class Planner:
         if config.compile and iteration is None:
             step = torch.compile(step, dynamic=False, fullgraph=True)
             self._kernel = torch.compile(contact_count_lanes, dynamic=False, fullgraph=True)
+        self._polish = torch.compile(polish, dynamic=False, fullgraph=True) if config.compile else polish
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
@@ -85,7 +88,12 @@ class Planner:
         """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds."""
         t0 = time.perf_counter()
         b = scene.bounds
-        self.plan(scene, (b.xmin, b.ymin), (b.xmax, b.ymax))
+        result = self.plan(scene, (b.xmin, b.ymin), (b.xmax, b.ymax))
+        if self.config.shortcut and not result.collision_free:  # compile the polish the plan skipped
+            start, goal = np.array(b.lower), np.array(b.upper)
+            problem = self._problem_tensors(scene, start, goal)
+            line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
+            self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
         self.reset()
         return time.perf_counter() - t0
 
@@ -138,12 +146,12 @@ class Planner:
     def _uniform(self, *shape) -> torch.Tensor:
         return torch.rand(shape, generator=self._generator, device=self.device, dtype=self.dtype)
 
-    def _prior_vector(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
-        """The PI centre ``(D,)``: the previous best path, else the straight line."""
-        if not self.config.use_pi:
+    def _prior_vector(self, start: np.ndarray, goal: np.ndarray, straight: bool = False) -> np.ndarray | None:
+        """The PI centre ``(D,)``: the previous best path, else (or if ``straight``) the straight line."""
+        if not (self.config.use_pi or straight):
             return None
         w = self.config.waypoints
-        prior = self._prior
+        prior = None if straight else self._prior
         if prior is None:
             frac = np.arange(1, w + 1)[:, None] / (w + 1)
             prior = start + frac * (goal - start)  # (W, 2)
@@ -186,11 +194,12 @@ class Planner:
     def _result(self, state, best, problem, radius, iterations, truncated, t0) -> PlanResult:
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
-        w = self.config.waypoints
-        points = torch.cat([problem.start[None], x.reshape(2, w).T, problem.goal[None]])  # (W + 2, 2)
-        full = points.cpu().numpy().astype(np.float64)
+        full = None
         if free and self.config.shortcut:
-            full = self._shortcut(full, problem, radius)
+            candidates = torch.cat([best.x[None], state.gbest_x[:, :, 0].T])[: self._candidate_count()]  # (C, D)
+            full = self._polish_best(candidates, problem, radius)
+        if full is None:  # no polish, or (never seen) no polished candidate passed: the raw path
+            full = self._full_path(x[None], problem)[0].cpu().numpy().astype(np.float64)  # (W + 2, 2)
         self._prior = full[1:-1]
         length = float(np.linalg.norm(np.diff(full, axis=0), axis=1).sum())
         fitness = length if free else float(state.tbest_f)
@@ -201,9 +210,24 @@ class Planner:
             collision_free=free, truncated=truncated, elapsed_s=time.perf_counter() - t0, message=message,
         )
 
-    def _shortcut(self, full: np.ndarray, problem: PathTensors, radius: float) -> np.ndarray:
-        """String-pull ``full`` ``(P, 2)``; keep the original if the result fails the exact check."""
-        pulled = shortcut_path(full, problem, radius, self.dtype, self._kernel)
-        candidate = torch.as_tensor(pulled[None], dtype=self.dtype, device=self.device)
-        check = contact_count(candidate, problem, radius, self._kernel)
-        return pulled if float(check) == 0 else full
+    def _candidate_count(self) -> int:
+        """How many paths are polished: the best free one, plus each group's best if configured."""
+        return 1 + self.config.groups if self.config.polish_group_bests else 1
+
+    def _full_path(self, x: torch.Tensor, problem: PathTensors) -> torch.Tensor:
+        """Particles ``(C, D)`` to full paths ``(C, W + 2, 2)`` with start and goal."""
+        c, w = x.shape[0], self.config.waypoints
+        ends = problem.start.expand(c, 1, 2), problem.goal.expand(c, 1, 2)
+        return torch.cat([ends[0], x.reshape(c, 2, w).transpose(1, 2), ends[1]], dim=1)
+
+    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> np.ndarray | None:
+        """The shortest polished candidate ``(C, D)`` that passes the exact check, or None if none does."""
+        done = self._polish(
+            self._full_path(candidates, problem), problem.edge_c, problem.edge_d, problem.edge_valid,
+            radius, self.config.refine_rounds,
+        )
+        lengths = torch.where(done.counts == 0, done.lengths, torch.full_like(done.lengths, math.inf))  # (C,)
+        pick = lengths.argmin().view(1)
+        answer = torch.cat([lengths.index_select(0, pick), done.paths.index_select(0, pick).reshape(-1)])
+        answer = answer.cpu().numpy().astype(np.float64)
+        return answer[1:].reshape(-1, 2) if np.isfinite(answer[0]) else None

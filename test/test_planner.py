@@ -111,13 +111,22 @@ def test_priori_initialisation_makes_the_next_frame_cheaper():
     assert totals[True] < totals[False]
 
 
+def test_polishing_shortens_the_raw_answer_and_keeps_it_free():
+    scene = Scene((WALL,), BOUNDS, 0.05)
+    raw = planner(SMALL.with_changes(shortcut=False)).plan(scene, (1.0, 0.5), (3.0, 0.5))
+    polished = planner().plan(scene, (1.0, 0.5), (3.0, 0.5))
+    assert raw.collision_free and polished.collision_free
+    assert not truly_collides(polished.waypoints, scene.obstacles, 0.05)
+    assert polished.length < raw.length
+
+
 def test_hyper_parameters_with_the_wrong_group_count_are_refused():
     with pytest.raises(ValueError, match="8 groups but the planner is configured for 4"):
         Planner(SMALL.with_changes(groups=4), paper_hyper())
 
 
 def test_compiled_plans_do_not_recompile_when_the_obstacle_count_changes():
-    cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32)
+    cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32, refine_rounds=1)
     p = planner(cfg)
     p.warmup(Scene((WALL,), BOUNDS))
     torch._dynamo.config.error_on_recompile = True
@@ -141,7 +150,8 @@ def test_auto_device_is_cpu_without_cuda():
 
 
 @pytest.mark.parametrize(
-    "changes, field", [({"groups": 0}, "groups"), ({"gamma": 1.5}, "gamma"), ({"device": "tpu"}, "device"), ({"delta": math.nan}, "delta")]
+    "changes, field", [({"groups": 0}, "groups"), ({"gamma": 1.5}, "gamma"), ({"device": "tpu"}, "device"), ({"delta": math.nan}, "delta"),
+     ({"refine_rounds": -1}, "refine_rounds")]
 )
 def test_bad_configuration_is_refused_naming_the_field(changes, field):
     with pytest.raises(ValueError, match=field):

@@ -1,0 +1,146 @@
+"""Polishing of candidate answers: shortcut over their own points, then corner tightening.
+
+The swarm's paths zig-zag (each waypoint is a random search variable), and a
+raw path in the best homotopy class can look longer than a tight one in a
+worse class.  :func:`polish` takes a batch of candidate paths, makes each as
+short as its own geometry allows, and reports the exact contact count of the
+result, so the caller can pick the shortest free one.  Everything is tensor
+code with static shapes: one ``torch.compile`` of :func:`polish` runs it as
+one call on CPU or CUDA.
+
+Two steps, each never lengthening a path:
+
+* **Shortcut** (string pulling): among a path's points, every straight chord
+  that is collision-free is a legal shortcut; the shortest chain of chords
+  (consecutive segments always allowed) is found by a dynamic programme over
+  the ``P`` points, and the skipped points are laid evenly along the chord
+  that skips them, so the point count stays ``P``.
+* **Tightening** (an elastic band): every interior point moves towards the
+  chord between its neighbours by the largest step of ``1, 1/2, 1/4, ...``
+  whose two segments stay free.  Points of one parity move together (their
+  neighbours are fixed), then the other parity; ``rounds`` times.  By
+  convexity of ``|a - p| + |p - b|`` each move keeps or shortens the path.
+
+Moves and chords are checked with ``radius + margin`` so the answer keeps a
+small clearance that float round-off elsewhere (shapely, float64) cannot eat.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import torch
+
+from .geometry import contact_count_lanes, path_length_lanes
+
+# Clearance (metres) kept by every shortcut and move on top of the robot radius.
+POLISH_MARGIN = 1e-4
+
+
+class Polished(NamedTuple):
+    """Polished candidates and their exact check at the robot radius."""
+
+    paths: torch.Tensor  # (C, P, 2)
+    counts: torch.Tensor  # (C,) contact counts; 0 means collision-free
+    lengths: torch.Tensor  # (C,)
+
+
+def _count(paths: torch.Tensor, edges, radius: float, kernel) -> torch.Tensor:
+    """Contact counts ``(...,)`` of paths ``(..., Q, 2)``."""
+    flat = paths.reshape(-1, paths.shape[-2], 2)  # (B, Q, 2)
+    px, py = flat[..., 0].T.contiguous(), flat[..., 1].T.contiguous()  # (Q, B)
+    return kernel(px, py, *edges, radius).view(paths.shape[:-2])
+
+
+def shortcut(paths: torch.Tensor, edges, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
+    """String-pull each path ``(C, P, 2)`` over its own points (see the module docstring)."""
+    c, p, _ = paths.shape
+    i, j = torch.triu_indices(p, p, 1, device=paths.device)  # (K,) chord ends, i < j
+    chords = torch.stack([paths[:, i], paths[:, j]], dim=2)  # (C, K, 2, 2)
+    legal = (_count(chords, edges, radius, kernel) == 0) | (j == i + 1)  # (C, K)
+    span = (paths[:, j] - paths[:, i]).norm(dim=-1)  # (C, K)
+    cost = torch.full((c, p, p), float("inf"), dtype=paths.dtype, device=paths.device)
+    cost[:, i, j] = torch.where(legal, span, torch.full_like(span, float("inf")))  # (C, P, P)
+    dist = [torch.zeros(c, dtype=paths.dtype, device=paths.device)]  # dist[j]: (C,)
+    parent = [torch.zeros(c, dtype=torch.long, device=paths.device)]
+    for k in range(1, p):
+        via = torch.stack(dist, dim=1) + cost[:, :k, k]  # (C, k)
+        best, arg = via.min(dim=1)
+        dist.append(best)
+        parent.append(arg)
+    parents = torch.stack(parent, dim=1)  # (C, P)
+    on_chain = torch.zeros(c, p, dtype=torch.bool, device=paths.device)
+    node = torch.full((c,), p - 1, dtype=torch.long, device=paths.device)
+    rows = torch.arange(c, device=paths.device)
+    for _ in range(p):  # backtrack from the goal; the start is its own parent
+        on_chain[rows, node] = True
+        node = parents[rows, node]
+    return _along_chords(paths, on_chain)
+
+
+def _along_chords(paths: torch.Tensor, on_chain: torch.Tensor) -> torch.Tensor:
+    """Keep the chain points ``on_chain`` ``(C, P)``; lay each skipped point on its chord by index."""
+    c, p, _ = paths.shape
+    idx = torch.arange(p, device=paths.device).expand(c, p)  # (C, P)
+    prev = torch.where(on_chain, idx, torch.zeros_like(idx)).cummax(dim=1).values  # last chain point <= i
+    big = torch.full_like(idx, p - 1)
+    nxt = torch.where(on_chain, idx, big).flip(1).cummin(dim=1).values.flip(1)  # first chain point >= i
+    gap = (nxt - prev).clamp_min(1)
+    frac = ((idx - prev) / gap).to(paths.dtype)[..., None]  # (C, P, 1)
+    a = torch.gather(paths, 1, prev[..., None].expand(c, p, 2))
+    b = torch.gather(paths, 1, nxt[..., None].expand(c, p, 2))
+    return a + frac * (b - a)
+
+
+def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges, radius: float, kernel):
+    """Move the interior points ``first, first + 2, ...`` of ``paths`` ``(C, P, 2)`` towards their chords."""
+    p = paths.shape[1]
+    mid, prev, nxt = paths[:, first : p - 1 : 2], paths[:, first - 1 : p - 2 : 2], paths[:, first + 1 :: 2]  # (C, M, 2)
+    chord = nxt - prev
+    along = ((mid - prev) * chord).sum(-1, keepdim=True) / (chord * chord).sum(-1, keepdim=True).clamp_min(1e-12)
+    pull = prev + along.clamp(0.0, 1.0) * chord - mid  # (C, M, 2) to the nearest chord point
+    moved = mid + steps[:, None, None, None] * pull  # (S, C, M, 2)
+    s, c, m, _ = moved.shape
+
+    def lanes(axis):
+        """The (prev, moved, next) triples' ``axis`` coordinate, lane layout ``(3, S·C·M)``."""
+        ends = prev[..., axis].reshape(1, c * m).expand(s, -1), nxt[..., axis].reshape(1, c * m).expand(s, -1)
+        return torch.stack([ends[0], moved[..., axis].reshape(s, c * m), ends[1]]).reshape(3, s * c * m)
+
+    free = (kernel(lanes(0), lanes(1), *edges, radius) == 0).view(s, c, m)  # (S, C, M)
+    step = torch.where(free, steps[:, None, None], torch.zeros_like(steps[:, None, None])).amax(0)  # (C, M)
+    out = paths.clone()
+    out[:, first : p - 1 : 2] = mid + step[..., None] * pull
+    return out
+
+
+def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes):
+    """``rounds`` elastic-band sweeps over the interior points of ``paths`` ``(C, P, 2)``."""
+    sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (S,) 1, 1/2, ...
+    for _ in range(rounds):
+        for first in (1, 2):
+            paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
+    return paths
+
+
+def polish(
+    paths: torch.Tensor,
+    edge_c: torch.Tensor,
+    edge_d: torch.Tensor,
+    edge_valid: torch.Tensor,
+    radius: float,
+    rounds: int,
+    kernel=contact_count_lanes,
+) -> Polished:
+    """Shortcut then tighten candidates ``(C, P, 2)``; their exact counts at ``radius`` and lengths.
+
+    A candidate's polished path is free wherever its own segments were, so a
+    free candidate stays free; the returned counts are the exact check of
+    what is returned, never of an earlier stage.
+    """
+    edges = (edge_c, edge_d, edge_valid)
+    safe = radius + POLISH_MARGIN
+    out = tighten(shortcut(paths, edges, safe, kernel), edges, safe, rounds, kernel=kernel)
+    counts = _count(out[:, None], edges, radius, kernel)[:, 0]  # (C,)
+    lanes = out.transpose(0, 1)  # (P, C, 2)
+    return Polished(out, counts, path_length_lanes(lanes[..., 0], lanes[..., 1]))
