@@ -145,3 +145,12 @@ def test_frame_step_keeps_every_nth_frame(small_path_config):
     for a, b in zip(stepped, every[::2]):
         torch.testing.assert_close(a.tensors.start, b.tensors.start)
         torch.testing.assert_close(a.tensors.edge_c, b.tensors.edge_c)
+
+
+def test_geometric_mean_floors_runs_that_underflowed_at_the_optimum():
+    from sepso_planner.evolver.objectives import GEOMEAN_FLOOR, geomean
+
+    lfv = torch.tensor([[0.0, 1e4, 1e4, 1e4], [1e-2, 1e-2, 1e-2, 1e-2]], dtype=torch.float64)
+    scores = geomean(lfv, dim=1)
+    assert scores[1] < scores[0]  # one lucky 0 does not beat four good runs
+    assert float(geomean(torch.zeros(3), dim=0)) == pytest.approx(GEOMEAN_FLOOR)

@@ -3,8 +3,11 @@
 BF1-BF4 (Sphere, Rosenbrock, Rastrigin, Griewank) in D = 30 on
 [-600, 600]^D with 80 particles and 1400 iterations, one row per function
 and algorithm: the final best value over the trials (mean, spread, the
-geometric mean the paper's figures show, which is 0 once a trial reaches
-exactly 0, and the median) and the running time.
+geometric mean the paper's figures show, the median) and the running time.
+The float32 swarms reach the optimum of Sphere, Rastrigin and Griewank up
+to underflow in some trials; in the geometric mean (as in the evolver's)
+values below GEOMEAN_FLOOR (1e-10) count as that, so one such trial does
+not make it 0.
 
     PSO    one group of 80, Table hyper1 (paper_pso), tensor form
     DPPSO  8 groups of 10, Table hyper8 (paper_dtpso), fitness and motion one
@@ -36,6 +39,7 @@ import torch
 from sepso_planner import dppso, hyperparams, swarm
 from sepso_planner.config import PlannerConfig
 from sepso_planner.evolver import lower, problems
+from sepso_planner.evolver.objectives import geomean
 
 ALGORITHMS = ("PSO", "DPPSO", "DTPSO", "SEPSO")
 HYPER = {"PSO": "paper_pso", "DPPSO": "paper_dtpso", "DTPSO": "paper_dtpso"}
@@ -86,7 +90,6 @@ def run_per_particle(problem, table: np.ndarray, particles: int, iterations: int
 
 
 def summarise(function: str, algorithm: str, values: np.ndarray, seconds: float, trials: int, iterations: int) -> dict:
-    geomean = 0.0 if (values <= 0).any() else float(np.exp(np.log(values).mean()))
     return {
         "function": function,
         "algorithm": algorithm,
@@ -94,7 +97,7 @@ def summarise(function: str, algorithm: str, values: np.ndarray, seconds: float,
         "iterations": int(iterations),
         "mean": float(values.mean()),
         "std": float(values.std()),
-        "geomean": geomean,
+        "geomean": float(geomean(torch.as_tensor(values), dim=0)),
         "median": float(np.median(values)),
         "min": float(values.min()),
         "max": float(values.max()),

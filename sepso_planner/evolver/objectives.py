@@ -9,7 +9,8 @@ swarms as one batch with the random numbers of ``gen``.
     lower swarm reaches after T iterations on one fixed problem instance (a
     benchmark function, or one frame of a scenario), averaged over K repeats
     (arithmetic mean, or the geometric mean for heavy-tailed LFVs such as
-    Rosenbrock's, where one bad repeat would otherwise decide).
+    Rosenbrock's, where one bad repeat would otherwise decide; LFVs under
+    1e-10 count as 1e-10 there, see :data:`GEOMEAN_FLOOR`).
 (b) :class:`EpisodeObjective`, for dynamic planning: a short episode of a
     scenario planned with PI and AT on (:mod:`.episode`), scored per repeat as
 
@@ -37,6 +38,17 @@ from . import episode, lower
 from .problems import PathProblem
 
 
+# LFVs below this count as this in a geometric mean: a float32 lower swarm at the
+# optimum underflows towards 0, and one such run would otherwise outweigh any
+# number of runs stuck far away.
+GEOMEAN_FLOOR = 1e-10
+
+
+def geomean(values: torch.Tensor, dim: int) -> torch.Tensor:
+    """Geometric mean along ``dim`` of ``values`` floored at :data:`GEOMEAN_FLOOR`."""
+    return values.clamp_min(GEOMEAN_FLOOR).log().mean(dim=dim).exp()
+
+
 class Scores(NamedTuple):
     """An objective's answer for one batch of candidates."""
 
@@ -59,8 +71,7 @@ class LFVObjective:
     def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
         lfv = lower.run(self.problem, tables, self.repeats, self.iterations, self.particles, gen, self.compile)
         lfv = lfv.double()  # (H, K)
-        tiny = torch.finfo(lfv.dtype).tiny  # an exact 0 (optimum reached to underflow) ranks first, but not as 0
-        score = lfv.clamp_min(tiny).log().mean(dim=1).exp() if self.aggregate == "geomean" else lfv.mean(dim=1)
+        score = geomean(lfv, dim=1) if self.aggregate == "geomean" else lfv.mean(dim=1)
         h, g, _ = np.shape(tables)
         return Scores(score.cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
 
