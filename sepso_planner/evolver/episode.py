@@ -8,10 +8,14 @@ straight line on the first frame), the prior itself as particle 0 of group
 and AT stopping the member once its team best varied by less than δ over
 the last TW iterations and the best path is free.  All members step
 together as one tensor (the layout of :mod:`.lower`); a member that has
-stopped keeps its answer while the batch runs on for the others, and the
-frame ends when every member has stopped or the budget is spent.  The answer
-is string-pulled as the planner does when ``config.shortcut`` is on, and
-becomes the member's prior for the next frame.
+stopped keeps its free best and group bests while the batch runs on for the
+others, and the frame ends when every member has stopped or the budget is
+spent.  When ``config.shortcut`` is on, the answer is polished as the
+planner does it (:func:`sepso_planner.refine.polish` of the free best and,
+with ``polish_group_bests``, every group best; the shortest free result
+wins), all members' candidates in one batch; it becomes the member's prior
+for the next frame.  Requests the planner would reject (start or goal in
+collision or out of bounds) are not checked here: scenario frames are valid.
 
 Random numbers are drawn per repeat and shared by the candidates, in the
 planner's order (positions, velocities, PI seeds, then R1..R3 each
@@ -30,8 +34,7 @@ import torch
 
 from sepso_planner import swarm
 from sepso_planner.config import PlannerConfig
-from sepso_planner.geometry import contact_count
-from sepso_planner.shortcut import shortcut_path
+from sepso_planner.refine import polish
 
 from . import lower
 from .lower import Batch
@@ -67,6 +70,7 @@ def planning_iteration(state, free_x, free_f, params, w, r, problem, members):
 
 
 compiled_planning_iteration = torch.compile(planning_iteration, dynamic=False, fullgraph=True)
+compiled_polish = torch.compile(polish, dynamic=False, fullgraph=True)
 
 
 def straight_prior(problem: PathProblem, waypoints: int, members: int) -> torch.Tensor:
@@ -116,52 +120,60 @@ class _Truncation:
 def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: PlannerConfig,
                gen: torch.Generator, compile: bool = False) -> FrameResult:
     """Plan one frame for every member from its ``prior`` ``(D, B)`` (``None``: no PI)."""
-    b, budget = batch.members, config.iteration_budget
+    b, g, budget = batch.members, batch.groups, config.iteration_budget
     state = lower.init_members(*initial_swarm(gen, batch, params, problem, prior, config), b)
-    free_x = state.x[:, ::batch.groups, 0].clone()  # (D, B) placeholders until a free particle is seen
+    free_x = state.x[:, ::g, 0].clone()  # (D, B) placeholders until a free particle is seen
     free_f = torch.full((b,), math.inf, dtype=state.x.dtype, device=state.x.device)  # (B,)
-    answer_x, answer_f = free_x.clone(), free_f.clone()  # frozen answers of stopped members
+    kept = (free_x, free_f, state.gbest_x)  # what each member had when AT stopped it
     at = _Truncation(config, b)
     step = compiled_planning_iteration if compile else planning_iteration
     for k in range(budget):
         w = swarm.inertia(params, k, budget)
         r = lower.shared_uniform(gen, batch, 3, 1, like=problem.lower)  # (3, 1, B·G, N)
         state, free_x, free_f = step(state, free_x, free_f, params, w, r, problem, b)
-        running = torch.as_tensor(at.stopped_at == 0, device=free_f.device)
-        answer_x = torch.where(running, free_x, answer_x)
-        answer_f = torch.where(running, free_f, answer_f)
-        tbest_f, f = state.tbest_f.double().cpu().numpy(), free_f.double().cpu().numpy()
-        at.observe(k, tbest_f, f)
+        running = torch.as_tensor(at.stopped_at == 0, device=free_f.device)  # (B,)
+        per_group = running.repeat_interleave(g)[None, :, None]  # (1, B·G, 1)
+        kept = (torch.where(running, free_x, kept[0]), torch.where(running, free_f, kept[1]),
+                torch.where(per_group, state.gbest_x, kept[2]))
+        at.observe(k, state.tbest_f.double().cpu().numpy(), free_f.double().cpu().numpy())
         if (at.stopped_at > 0).all():
             break
-    tbest_x = state.tbest_x[:, ::batch.groups, 0]  # (D, B)
     iterations = np.where(at.stopped_at > 0, at.stopped_at, budget)
-    return _answers(problem, config, answer_x, answer_f, tbest_x, state.tbest_f, iterations)
+    return _answers(problem, config, *kept, state, batch, iterations, compile)
 
 
-def _answers(problem, config, free_x, free_f, tbest_x, tbest_f, iterations) -> FrameResult:
-    """The planner's answer per member: the best free path (string-pulled), else the team best."""
-    free = torch.isfinite(free_f).cpu().numpy()
-    x = torch.where(torch.isfinite(free_f), free_x, tbest_x).double().cpu().numpy()  # (D, B)
-    w, b = config.waypoints, x.shape[1]
-    inner = np.stack([x[:w].T, x[w:].T], axis=2)  # (B, W, 2)
-    ends = [np.broadcast_to(p.double().cpu().numpy(), (b, 1, 2)) for p in (problem.tensors.start, problem.tensors.goal)]
-    paths = np.concatenate([ends[0], inner, ends[1]], axis=1)  # (B, W + 2, 2)
+def _full_paths(x: torch.Tensor, problem: PathProblem) -> torch.Tensor:
+    """Particles ``(C, D)`` to full paths ``(C, W + 2, 2)`` with start and goal, as the planner's."""
+    c, w = x.shape[0], x.shape[1] // 2
+    t = problem.tensors
+    return torch.cat([t.start.expand(c, 1, 2), x.reshape(c, 2, w).transpose(1, 2), t.goal.expand(c, 1, 2)], dim=1)
+
+
+def _answers(problem, config, free_x, free_f, gbest_x, state, batch, iterations, compile) -> FrameResult:
+    """The planner's answer per member: its free best, polished with its group bests; else the team best."""
+    b, g = batch.members, batch.groups
+    free = torch.isfinite(free_f)  # (B,)
+    raw = _full_paths(torch.where(free, free_x, state.tbest_x[:, ::g, 0]).T, problem)  # (B, W + 2, 2)
+    paths = raw
     if config.shortcut:
-        for j in np.flatnonzero(free):
-            paths[j] = _shortcut(paths[j], problem)
+        count = 1 + g if config.polish_group_bests else 1
+        groups = gbest_x[:, :, 0].T.reshape(b, g, -1)  # (B, G, D)
+        candidates = torch.cat([free_x.T[:, None], groups], dim=1)[:, :count]  # (B, C, D)
+        t = problem.tensors
+        done = (compiled_polish if compile else polish)(
+            _full_paths(candidates.reshape(b * count, -1), problem), t.edge_c, t.edge_d, t.edge_valid,
+            problem.radius, config.refine_rounds,
+        )
+        lengths = torch.where(done.counts == 0, done.lengths, torch.full_like(done.lengths, math.inf)).view(b, count)
+        shortest, pick = lengths.min(dim=1)  # (B,)
+        polished = done.paths.view(b, count, *raw.shape[1:])[torch.arange(b, device=pick.device), pick]
+        use = (free & torch.isfinite(shortest))[:, None, None]
+        paths = torch.where(use, polished, raw)
+    paths = paths.double().cpu().numpy()
     length = np.linalg.norm(np.diff(paths, axis=1), axis=2).sum(axis=1)  # (B,)
-    fitness = np.where(free, length, tbest_f.double().cpu().numpy())
+    free = free.cpu().numpy()
+    fitness = np.where(free, length, state.tbest_f.double().cpu().numpy())
     return FrameResult(paths, length, fitness, free, iterations)
-
-
-def _shortcut(path: np.ndarray, problem: PathProblem) -> np.ndarray:
-    """The planner's string pulling of a free answer ``(P, 2)``, kept only if it passes the exact check."""
-    dtype = problem.lower.dtype
-    pulled = shortcut_path(path, problem.tensors, problem.radius, dtype)
-    check = contact_count(torch.as_tensor(pulled[None], dtype=dtype, device=problem.lower.device),
-                          problem.tensors, problem.radius)
-    return pulled if float(check) == 0 else path
 
 
 def run_episode(frames: list[PathProblem], tables: np.ndarray, repeats: int, config: PlannerConfig,
