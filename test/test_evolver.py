@@ -154,3 +154,7 @@ def test_geometric_mean_floors_runs_that_underflowed_at_the_optimum():
     scores = geomean(lfv, dim=1)
     assert scores[1] < scores[0]  # one lucky 0 does not beat four good runs
     assert float(geomean(torch.zeros(3), dim=0)) == pytest.approx(GEOMEAN_FLOOR)
+    objective = LFVObjective(problems.benchmark("sphere", dims=2), particles=2, iterations=2, repeats=2,
+                             aggregate="geomean")
+    two_calls = objective.combine(np.array([[geomean(lfv[1, :2], 0)], [geomean(lfv[1, 2:], 0)]]))
+    assert two_calls[0] == pytest.approx(float(scores[1]))  # as if all four repeats ran in one call

@@ -3,7 +3,8 @@
 Tuning is just another problem: an objective's ``evaluate(tables, gen)``
 maps candidate tables ``(H, G, 6)`` to :class:`Scores` (one score per
 candidate and the lower evaluations spent), running every candidate's lower
-swarms as one batch with the random numbers of ``gen``.
+swarms as one batch with the random numbers of ``gen``; ``combine`` merges
+the scores of several such calls as if their repeats had run in one.
 
 (a) :class:`LFVObjective`, the paper's Eq. fit_h: the lowest fitness the
     lower swarm reaches after T iterations on one fixed problem instance (a
@@ -75,6 +76,11 @@ class LFVObjective:
         h, g, _ = np.shape(tables)
         return Scores(score.cpu().numpy(), h * self.repeats * g * self.particles * self.iterations)
 
+    def combine(self, scores: np.ndarray) -> np.ndarray:
+        """One score ``(H,)`` from several calls' ``(calls, H)``, each over the same number of repeats."""
+        scores = torch.as_tensor(scores, dtype=torch.float64)
+        return (geomean(scores, dim=0) if self.aggregate == "geomean" else scores.mean(dim=0)).numpy()
+
 
 @dataclass(frozen=True)
 class EpisodeObjective:
@@ -90,6 +96,10 @@ class EpisodeObjective:
 
     def evaluate(self, tables: np.ndarray, gen: torch.Generator) -> Scores:
         return self.evaluate_detailed(tables, gen)[0]
+
+    def combine(self, scores: np.ndarray) -> np.ndarray:
+        """One score ``(H,)`` from several calls' ``(calls, H)``: their mean."""
+        return np.mean(scores, axis=0)
 
     def evaluate_detailed(self, tables: np.ndarray, gen: torch.Generator) -> tuple[Scores, dict]:
         """Scores and the per-frame arrays ``(F, H, K)`` behind them.

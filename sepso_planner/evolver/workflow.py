@@ -6,13 +6,13 @@ exactly what the uninterrupted run would have and ends with the same table.
 
 A score is noisy (one or a few lower runs), so the best score seen is partly
 luck.  :meth:`Workflow.select` counters that after the run: it re-scores
-every upper particle's personal best on fresh draws with more repeats, in
-one batch, and the best by that score is the answer.
+every upper particle's personal best on fresh draws with more repeats (as
+repeated calls of the objective with its own batch shape, so nothing is
+compiled again), and the best by that score is the answer.
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from pathlib import Path
 
@@ -26,9 +26,10 @@ LOWER_STREAM, UPPER_STREAM, INIT_STREAM, SELECT_STREAM = 0, 1, 2, 3
 CHECKPOINT_FORMAT = 1
 
 
-def generator(seed: int, evolution: int, stream: int, device="cpu") -> torch.Generator:
-    """A fresh generator for one evolution's stream, seeded from ``(seed, evolution, stream)``."""
-    state = np.random.SeedSequence([seed, evolution, stream]).generate_state(1, np.uint64)[0]
+def generator(seed: int, evolution: int, stream: int, device="cpu", call: int | None = None) -> torch.Generator:
+    """A fresh generator for one evolution's stream (and ``call`` within it), seeded from those numbers."""
+    entropy = [seed, evolution, stream] + ([] if call is None else [call])
+    state = np.random.SeedSequence(entropy).generate_state(1, np.uint64)[0]
     gen = torch.Generator(device=device)
     gen.manual_seed(int(state))
     return gen
@@ -60,12 +61,19 @@ class Workflow:
         return record
 
     def select(self, repeats: int) -> tuple[np.ndarray, float]:
-        """Re-score the personal bests with ``repeats`` fresh runs each; the best table ``(G, 6)`` and its score."""
+        """Re-score the personal bests with at least ``repeats`` fresh runs each.
+
+        Returns the best table ``(G, 6)`` by that score, and the score.
+        """
         tables = self.upper.personal_bests()  # (H, G, 6)
-        objective = dataclasses.replace(self.objective, repeats=repeats)
-        result = objective.evaluate(tables, generator(self.seed, self.evolution, SELECT_STREAM, self.device))
-        i = int(np.argmin(np.where(np.isfinite(result.scores), result.scores, np.inf)))
-        return tables[i], float(result.scores[i])
+        calls = -(-repeats // self.objective.repeats)
+        scores = np.stack([
+            self.objective.evaluate(tables, generator(self.seed, self.evolution, SELECT_STREAM, self.device, i)).scores
+            for i in range(calls)
+        ])  # (calls, H)
+        combined = self.objective.combine(scores)  # (H,)
+        i = int(np.argmin(np.where(np.isfinite(combined), combined, np.inf)))
+        return tables[i], float(combined[i])
 
     def state_dict(self) -> dict:
         return {"upper": self.upper.state_dict(), "monitor": self.monitor.state_dict()}
