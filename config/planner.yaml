@@ -8,6 +8,7 @@ planner:
     waypoints: 8              # W free waypoints between start and goal
     hyperparams_file: ''      # '' = paper_sepso_path (Table hyper8path); a shipped set name or a YAML path
     device: auto              # auto = CUDA when present, else CPU
+    torch_threads: 1          # 0 = torch's default; 1 holds up best when cores are shared
     compile: true             # torch.compile at start-up (warm-up), then fast plans
     edge_capacity: 64         # obstacle edges the compiled kernel is sized for
     seed: 0
@@ -24,7 +25,9 @@ planner:
     alpha: 0.3                # metres (the paper's 30 cm)
     beta: 4.0
     robot_radius: 0.0         # clearance, metres
-    shortcut: true
+    shortcut: true            # polish the answer: shortcut + corner tightening (false: the paper's raw path)
+    refine_rounds: 8          # tightening sweeps (0 = shortcut only)
+    polish_group_bests: true  # polish every group's best too; publish the shortest free one
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

@@ -15,6 +15,7 @@ the one before it: stale frames are skipped, never queued.
 
 from __future__ import annotations
 
+import torch
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
@@ -82,6 +83,8 @@ class PlannerNode(Node):
     def _build_planner(self, capacity: int | None = None) -> Planner:
         """A new engine from the current parameters, compiled and warmed up before it is used."""
         values = dict(self._p, edge_capacity=max(capacity or 0, self._p["edge_capacity"]))
+        if values["torch_threads"] > 0:
+            torch.set_num_threads(values["torch_threads"])
         planner = Planner(pp.engine_config(values), pp.load_hyper(values))
         self._stats.warmup_s = planner.warmup(Scene((), pp.bounds(values)))
         return planner

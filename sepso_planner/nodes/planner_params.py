@@ -34,9 +34,12 @@ PARAMS = (
     ParamSpec("robot_radius", 0.0, "Clearance: obstacles are inflated by this radius, metres", (0.0, 100.0)),
     ParamSpec("use_pi", True, "Priori initialisation from the previous frame's path"),
     ParamSpec("use_at", True, "Auto truncation"),
-    ParamSpec("shortcut", True, "String-pull the returned path over its own points"),
+    ParamSpec("shortcut", True, "Polish the answer (shortcut, then corner tightening); off: the paper's raw output"),
+    ParamSpec("refine_rounds", 8, "Corner-tightening sweeps of the polish (0: shortcut only)", (0, 64)),
+    ParamSpec("polish_group_bests", True, "Also polish each group's best path and publish the shortest free one"),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
+    ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
     ParamSpec("compile", True, "torch.compile the iteration (warm-up at start, then fast)"),
     ParamSpec("edge_capacity", 64, "Obstacle edges the compiled kernel is sized for (grows, with a recompile, if exceeded)", (1, 1 << 20)),
     ParamSpec("hyperparams_file", "", f"Hyper-parameter YAML: a path or a shipped set name (empty: {DEFAULT_HYPERPARAMS})"),
@@ -50,7 +53,7 @@ PARAMS = (
 
 # Changing one of these needs a new engine (new tensors shapes, device or compiled constants).
 REBUILD = {"groups", "particles", "waypoints", "device", "seed", "compile", "edge_capacity",
-           "hyperparams_file", "alpha", "beta", "robot_radius"}
+           "hyperparams_file", "alpha", "beta", "robot_radius", "refine_rounds", "polish_group_bests", "torch_threads"}
 
 
 def engine_config(values: dict) -> PlannerConfig:
@@ -60,7 +63,8 @@ def engine_config(values: dict) -> PlannerConfig:
         max_iterations=values["max_iterations"] or None, gamma=values["gamma"], pi_interval=values["pi_interval"],
         truncation_window=values["truncation_window"], delta=values["delta"], min_iterations=values["min_iterations"],
         alpha=values["alpha"], beta=values["beta"], use_pi=values["use_pi"], use_at=values["use_at"],
-        shortcut=values["shortcut"], device=values["device"], seed=values["seed"], compile=values["compile"],
+        shortcut=values["shortcut"], refine_rounds=values["refine_rounds"],
+        polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
         edge_capacity=values["edge_capacity"],
     )
 
