@@ -5,14 +5,15 @@ sepso_hyperparams:
     frame_step: null, frame: null, candidates_per_group: 4, repeats: 4, aggregate: geomean,
     iterations: 1400, final_repeats: 8, groups: 8, particles: 10, dims: 30, seed: 0,
     init: paper_dtpso, iteration_weight: null, no_path_penalty: null, evolutions: 40,
-    score: 9.197990279713602e-08, best_score_seen: 6.06408134093469e-81, package_version: 0.1.0,
-    date: '2026-12-13T04:00:19+00:00'}
+    score: 1.6004330626615065e-06, best_score_seen: 9.267953916089912e-08, package_version: 0.1.0,
+    date: '2026-12-13T04:46:49+00:00'}
   groups:
-  - {c1: 1.745584, c2: 3.0, c3: 0.0, w_init: 0.680862, w_end: 0.441104, v_limit: 1.0}
-  - {c1: 0.125685, c2: 0.0, c3: 3.0, w_init: 1.0, w_end: 1.0, v_limit: 1.0}
-  - {c1: 0.0, c2: 2.999628, c3: 3.0, w_init: 0.073794, w_end: 0.418597, v_limit: 0.903295}
-  - {c1: 3.0, c2: 1.144502, c3: 0.0, w_init: 1.0, w_end: 0.095475, v_limit: 0.500032}
-  - {c1: 3.0, c2: 3.0, c3: 0.448174, w_init: 0.0, w_end: 0.679054, v_limit: 0.445583}
-  - {c1: 2.783886, c2: 2.106746, c3: 1.30233, w_init: 0.155055, w_end: 0.081044, v_limit: 1.0}
-  - {c1: 2.67238, c2: 1.59841, c3: 1.589297, w_init: 0.912063, w_end: 0.449246, v_limit: 0.874768}
-  - {c1: 0.935422, c2: 0.160585, c3: 0.0, w_init: 0.0, w_end: 1.0, v_limit: 0.415849}
+  - {c1: 1.371917, c2: 3.0, c3: 0.137589, w_init: 0.708624, w_end: 0.218307, v_limit: 0.9839}
+  - {c1: 0.251452, c2: 0.0, c3: 2.93836, w_init: 1.0, w_end: 1.0, v_limit: 0.99974}
+  - {c1: 0.048944, c2: 2.736833, c3: 2.955952, w_init: 0.065052, w_end: 0.41104, v_limit: 0.977079}
+  - {c1: 2.899668, c2: 0.73172, c3: 0.206235, w_init: 0.971024, w_end: 0.051862, v_limit: 0.499983}
+  - {c1: 3.0, c2: 2.759596, c3: 0.760648, w_init: 0.051557, w_end: 0.485339, v_limit: 0.499208}
+  - {c1: 2.489489, c2: 2.04264, c3: 1.5332, w_init: 0.423518, w_end: 0.264178, v_limit: 0.951936}
+  - {c1: 2.92297, c2: 1.001909, c3: 1.835908, w_init: 0.753358, w_end: 0.422044, v_limit: 0.908745}
+  - {c1: 0.828484, c2: 0.207499, c3: 0.251302, w_init: 0.051098, w_end: 0.973853,
+    v_limit: 0.424614}
