@@ -3,10 +3,10 @@ sepso_hyperparams:
   metadata: {name: evolved_griewank, source: 'sepso_planner evolve (HSEF: H-SEPSO
       over batched L-SEPSO)', problem: griewank, objective: lfv, scenario: null, frames: null,
     frame_step: null, frame: null, candidates_per_group: 4, repeats: 4, aggregate: geomean,
-    iterations: 1400, final_repeats: 8, groups: 8, particles: 10, dims: 30, seed: 0,
+    iterations: 1400, final_repeats: 32, groups: 8, particles: 10, dims: 30, seed: 0,
     init: paper_dtpso, iteration_weight: null, no_path_penalty: null, evolutions: 40,
-    score: 1.6004330626615065e-06, best_score_seen: 9.267953916089912e-08, package_version: 0.1.0,
-    date: '2026-12-13T04:46:49+00:00'}
+    score: 1.9800039383794544e-06, best_score_seen: 9.267953916089912e-08, package_version: 0.1.0,
+    date: '2026-12-13T05:07:51+00:00'}
   groups:
   - {c1: 1.371917, c2: 3.0, c3: 0.137589, w_init: 0.708624, w_end: 0.218307, v_limit: 0.9839}
   - {c1: 0.251452, c2: 0.0, c3: 2.93836, w_init: 1.0, w_end: 1.0, v_limit: 0.99974}

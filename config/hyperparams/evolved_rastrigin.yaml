@@ -3,10 +3,10 @@ sepso_hyperparams:
   metadata: {name: evolved_rastrigin, source: 'sepso_planner evolve (HSEF: H-SEPSO
       over batched L-SEPSO)', problem: rastrigin, objective: lfv, scenario: null,
     frames: null, frame_step: null, frame: null, candidates_per_group: 4, repeats: 4,
-    aggregate: geomean, iterations: 1400, final_repeats: 8, groups: 8, particles: 10,
+    aggregate: geomean, iterations: 1400, final_repeats: 32, groups: 8, particles: 10,
     dims: 30, seed: 0, init: paper_dtpso, iteration_weight: null, no_path_penalty: null,
-    evolutions: 40, score: 0.006869573812726592, best_score_seen: 0.007186626603987832,
-    package_version: 0.1.0, date: '2026-12-13T04:41:45+00:00'}
+    evolutions: 40, score: 0.008567764913836493, best_score_seen: 0.007186626603987832,
+    package_version: 0.1.0, date: '2026-12-13T05:06:53+00:00'}
   groups:
   - {c1: 0.028765, c2: 1.525354, c3: 2.702343, w_init: 0.961539, w_end: 0.030472,
     v_limit: 0.602012}

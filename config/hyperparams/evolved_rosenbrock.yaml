@@ -3,17 +3,18 @@ sepso_hyperparams:
   metadata: {name: evolved_rosenbrock, source: 'sepso_planner evolve (HSEF: H-SEPSO
       over batched L-SEPSO)', problem: rosenbrock, objective: lfv, scenario: null,
     frames: null, frame_step: null, frame: null, candidates_per_group: 4, repeats: 4,
-    aggregate: geomean, iterations: 1400, final_repeats: 8, groups: 8, particles: 10,
+    aggregate: geomean, iterations: 1400, final_repeats: 32, groups: 8, particles: 10,
     dims: 30, seed: 0, init: paper_dtpso, iteration_weight: null, no_path_penalty: null,
-    evolutions: 40, score: 37.33042910302638, best_score_seen: 30.240729812783382,
-    package_version: 0.1.0, date: '2026-12-13T04:47:27+00:00'}
+    evolutions: 40, score: 41.8651846398995, best_score_seen: 30.240729812783382,
+    package_version: 0.1.0, date: '2026-12-13T05:06:11+00:00'}
   groups:
-  - {c1: 1.270277, c2: 0.0, c3: 3.0, w_init: 0.391846, w_end: 0.122054, v_limit: 0.526562}
-  - {c1: 0.0, c2: 3.0, c3: 2.98885, w_init: 0.385439, w_end: 0.57064, v_limit: 1.0}
-  - {c1: 1.470862, c2: 1.782975, c3: 3.0, w_init: 1.0, w_end: 1.0, v_limit: 0.096467}
-  - {c1: 1.830743, c2: 0.005911, c3: 0.9, w_init: 0.592987, w_end: 0.369041, v_limit: 0.703147}
-  - {c1: 1.470385, c2: 1.238088, c3: 3.0, w_init: 0.17239, w_end: 0.70789, v_limit: 1.0}
-  - {c1: 1.659899, c2: 1.706494, c3: 0.384782, w_init: 0.0, w_end: 0.906936, v_limit: 0.662793}
-  - {c1: 1.331921, c2: 1.784204, c3: 0.065061, w_init: 0.0, w_end: 0.0, v_limit: 1.0}
-  - {c1: 1.408575, c2: 1.320004, c3: 1.933637, w_init: 0.578716, w_end: 0.573246,
-    v_limit: 0.187843}
+  - {c1: 1.084251, c2: 0.0, c3: 2.976, w_init: 0.324199, w_end: 0.176024, v_limit: 0.576041}
+  - {c1: 0.067817, c2: 3.0, c3: 2.749604, w_init: 0.341995, w_end: 0.641981, v_limit: 0.994986}
+  - {c1: 1.200499, c2: 1.382825, c3: 3.0, w_init: 1.0, w_end: 0.953976, v_limit: 0.075976}
+  - {c1: 2.001378, c2: 0.003789, c3: 0.685791, w_init: 0.625507, w_end: 0.325055,
+    v_limit: 0.752435}
+  - {c1: 1.772294, c2: 1.10517, c3: 3.0, w_init: 0.258699, w_end: 0.656903, v_limit: 1.0}
+  - {c1: 1.557171, c2: 1.845898, c3: 0.625813, w_init: 0.010389, w_end: 0.788449,
+    v_limit: 0.610601}
+  - {c1: 1.079222, c2: 1.958102, c3: 0.053949, w_init: 0.01646, w_end: 0.0, v_limit: 0.945217}
+  - {c1: 1.280111, c2: 1.03873, c3: 2.054566, w_init: 0.495755, w_end: 0.527184, v_limit: 0.265358}
