@@ -18,8 +18,8 @@ the scores of several such calls as if their repeats had run in one.
         mean over frames of (fitness + no_path_penalty · [no free path])
         + iteration_weight · mean iterations per frame
 
-    where fitness is the answer's length when it is collision-free (after
-    string pulling, when the planner config asks for it) and the team
+    where fitness is the answer's length when it is collision-free (after the
+    planner's polish, when its config asks for it) and the team
     best's penalised fitness otherwise; then averaged over K repeats.  The
     defaults weigh 10 iterations like 5 cm of path and a frame without a
     free path like 10 m (more than twice the paper map's diagonal).
