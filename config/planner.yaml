@@ -10,7 +10,7 @@ planner:
     device: auto              # auto = CUDA when present, else CPU
     torch_threads: 1          # 0 = torch's default; 1 holds up best when cores are shared
     compile: true             # torch.compile at start-up (warm-up), then fast plans
-    edge_capacity: 64         # obstacle edges the compiled kernel is sized for
+    edge_capacity: 32         # obstacle edges the compiled kernel is sized for (the paper scene: 32; grows if exceeded)
     seed: 0
     # iterations, PI and AT
     max_iterations: 0         # 0 = 50 with AT, 30 without

@@ -41,7 +41,7 @@ PARAMS = (
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
     ParamSpec("compile", True, "torch.compile the iteration (warm-up at start, then fast)"),
-    ParamSpec("edge_capacity", 64, "Obstacle edges the compiled kernel is sized for (grows, with a recompile, if exceeded)", (1, 1 << 20)),
+    ParamSpec("edge_capacity", 32, "Obstacle edges the compiled kernel is sized for (grows, with a recompile, if exceeded)", (1, 1 << 20)),
     ParamSpec("hyperparams_file", "", f"Hyper-parameter YAML: a path or a shipped set name (empty: {DEFAULT_HYPERPARAMS})"),
     ParamSpec("bounds", [0.05, 0.05, 3.60, 3.60], "Planning area [xmin, ymin, xmax, ymax] in frame_id, metres"),
     ParamSpec("frame_id", "map", "Frame the obstacles, start and goal must be in; the plan is published in it"),
