@@ -69,7 +69,8 @@ def record_run(args, bounds, nodes) -> tuple[list, float]:
         rclpy.spin_once(recorder, timeout_sec=0.1)
         if nodes.failed() or time.monotonic() > deadline:
             raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
-    print(f"planner ready: {recorder.lifecycle[-1]['message']}", flush=True)
+    notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
+    print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
     t0 = time.monotonic()
     while len(recorder.completed) < args.frames and not nodes.failed():
         rclpy.spin_once(recorder, timeout_sec=0.1)

@@ -54,7 +54,7 @@ class FrameRecorder(Node):
         self._on_frame = on_frame or (lambda record: None)
         self.completed: list[FrameRecord] = []
         self.lifecycle: list[dict] = []  # planner statuses that close no frame (WARMING_UP, READY, ...)
-        self.diagnostics = []
+        self._answered = False  # a final plan_status has arrived
         self.create_subscription(String, "obstacles", self._on_obstacles, RECORD_QOS)
         self.create_subscription(PoseStamped, "start", lambda m: self._set(m.header.stamp, start=pose_xy(m)), RECORD_QOS)
         self.create_subscription(PoseStamped, "goal", lambda m: self._set(m.header.stamp, goal=pose_xy(m)), RECORD_QOS)
@@ -63,8 +63,12 @@ class FrameRecorder(Node):
 
     @property
     def ready(self) -> bool:
-        """Whether the planner has said it is ready (warm-up done)."""
-        return any(doc["status"] == "READY" for doc in self.lifecycle)
+        """Whether the planner is ready: it said so, or it has already answered a frame.
+
+        ``plan_status`` keeps only its latest message for late joiners, so a
+        recorder that matches after the first answer never sees READY itself.
+        """
+        return self._answered or any(doc["status"] == "READY" for doc in self.lifecycle)
 
     def _record(self, stamp) -> FrameRecord:
         key = stamp if isinstance(stamp, tuple) else stamp_tuple(stamp)
@@ -89,6 +93,7 @@ class FrameRecorder(Node):
         if not plan_report.is_final(doc) or stamp is None:
             self.lifecycle.append(doc)
             return
+        self._answered = True
         self._set((stamp["sec"], stamp["nanosec"]), status=doc)
 
     def _maybe_complete(self, record: FrameRecord) -> None:
