@@ -10,7 +10,8 @@ from sepso_planner import hyperparams, swarm
 from sepso_planner.config import PlannerConfig
 from sepso_planner.hyperparams import HyperParams
 from sepso_planner.planner import Planner
-from sepso_planner.benchmarks.plan_rate import frames_of
+from sepso_planner.benchmarks.frames import stepped_frames
+from sepso_sim import scenario as scenario_io
 from sepso_planner.evolver import lower, problems
 from sepso_planner.evolver.objectives import EpisodeObjective, LFVObjective
 from sepso_planner.evolver.upper import SEARCH_BOUNDS, UpperSwarm, search_box
@@ -122,7 +123,7 @@ def test_one_member_episode_plans_like_the_planner(small_path_config, three_fram
     results = episode.run_episode(list(three_frames), PAPER_PATH[None], 1, small_path_config,
                                   torch.Generator().manual_seed(small_path_config.seed))
     planner = Planner(small_path_config, HyperParams(PAPER_PATH))
-    for (scene, start, goal), mine in zip(frames_of("paper", 3), results):
+    for (scene, start, goal), mine in zip(stepped_frames(scenario_io.load("paper"), 3), results):
         theirs = planner.plan(scene, start, goal)
         assert mine.iterations[0] == theirs.iterations
         assert bool(mine.free[0]) == theirs.collision_free

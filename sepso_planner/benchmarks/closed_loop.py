@@ -15,7 +15,6 @@ planner without prediction runs here.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from dataclasses import dataclass
 
@@ -28,6 +27,8 @@ from sepso_planner.planner import Planner
 from sepso_sim.dynamic_scene import DynamicScene
 from sepso_sim.follow import advance_along
 from sepso_sim.random_scene import random_scenario
+
+from .cli import add_run_args, apply_threads, write_json
 
 MODES = {"bounce": 0.0, "random": 0.2}  # velocity changes per second and obstacle
 
@@ -125,9 +126,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--seeds", type=int, default=100, help="episodes per mode and setting (default 100)")
     p.add_argument("--modes", default=",".join(MODES), help="comma-separated subset of bounce,random")
-    p.add_argument("--device", default="auto")
-    p.add_argument("--no-compile", action="store_true")
-    p.add_argument("--json", metavar="PATH")
+    add_run_args(p)
     args = p.parse_args(argv)
     if args.seeds < 1 or any(m not in MODES for m in args.modes.split(",")):
         p.error(f"--seeds must be >= 1 and --modes a subset of {list(MODES)}")
@@ -136,6 +135,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
+    apply_threads(args)
     settings = LoopSettings()
     rows = []
     planner = make_planner(args.device, not args.no_compile)
@@ -145,9 +145,7 @@ def main(argv=None) -> int:
         rows.append(summarise(mode, False, episodes))
         print(f"  {mode}: done", file=sys.stderr, flush=True)
     print(format_table(rows))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    write_json(rows, args.json)
     return 0
 
 

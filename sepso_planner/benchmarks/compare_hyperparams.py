@@ -11,18 +11,18 @@ the evolver never draws from, so every seed here is held out from evolution.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
-import torch
 
 from sepso_planner import hyperparams
 from sepso_planner.config import PlannerConfig
 from sepso_planner.planner import Planner
+from sepso_sim import scenario as scenario_io
 
-from .plan_rate import frames_of
+from .cli import add_run_args, apply_threads, write_json
+from .frames import stepped_frames
 
 DEFAULT_SETS = ("evolved_path", "paper_sepso_path", "paper_dtpso")
 
@@ -83,10 +83,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--seeds", default="1000,1001,1002", help="planner seeds (default 1000,1001,1002)")
     p.add_argument("--frames", type=int, default=100, help="frames per seed (default 100)")
     p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
-    p.add_argument("--device", default="auto", help="cpu, cuda or auto (default auto)")
-    p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
-    p.add_argument("--no-compile", action="store_true", help="run eagerly (no torch.compile)")
-    p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")
+    add_run_args(p)
     args = p.parse_args(argv)
     try:
         args.seed_list = [int(s) for s in args.seeds.split(",")]
@@ -99,19 +96,17 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if args.threads:
-        torch.set_num_threads(args.threads)
+    apply_threads(args)
     try:
         base = PlannerConfig(device=args.device, compile=not args.no_compile)
-        frames = frames_of(args.scenario, args.frames)
+        frames = stepped_frames(scenario_io.load(args.scenario), args.frames)
         rows = compare(args.sets.split(","), args.seed_list, frames, base)
     except (ValueError, FileNotFoundError) as exc:
         print(f"compare_hyperparams: {exc}", file=sys.stderr)
         return 2
     print(f"scenario {args.scenario}, {args.frames} frames, seeds {args.seeds}, device {base.torch_device()}")
     print(format_table(rows))
-    if args.json:
-        Path(args.json).write_text(json.dumps(rows, indent=2))
+    write_json(rows, args.json)
     return 0
 
 

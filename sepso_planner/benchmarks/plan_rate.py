@@ -10,7 +10,6 @@ and, independently, by shapely.  Compile/warm-up time is excluded (start-up).
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -23,8 +22,9 @@ from sepso_planner.config import PlannerConfig
 from sepso_planner.dppso import per_particle_iteration
 from sepso_planner.planner import Planner
 from sepso_sim import scenario as scenario_io
-from sepso_sim.dynamic_scene import DynamicScene
 
+from .cli import add_run_args, apply_threads, write_json
+from .frames import stepped_frames
 from .shapely_check import path_collides
 
 
@@ -50,17 +50,6 @@ VARIANTS = {
         Variant("PSO", "paper_pso", use_at=False),
     )
 }
-
-
-def frames_of(scenario_name: str, count: int):
-    """The first ``count`` frames of a scenario as (scene, start, goal)."""
-    sim = DynamicScene(scenario_io.load(scenario_name))
-    frames = []
-    for _ in range(count):
-        start, goal = sim.start_goal()
-        frames.append((sim.planning_scene(), start, goal))
-        sim.step()
-    return frames
 
 
 def make_planner(variant: Variant, base: PlannerConfig) -> Planner:
@@ -124,11 +113,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="frames for the particle-by-particle DPPSO baseline, which is ~100x slower (default 3)")
     p.add_argument("--variants", default=",".join(VARIANTS), help=f"comma-separated subset of {','.join(VARIANTS)}")
     p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
-    p.add_argument("--device", default="auto", help="cpu, cuda or auto (default auto)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
-    p.add_argument("--no-compile", action="store_true", help="run eagerly (no torch.compile)")
-    p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")
+    add_run_args(p)
     args = p.parse_args(argv)
     unknown = [v for v in args.variants.split(",") if v not in VARIANTS]
     if unknown:
@@ -140,11 +126,10 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if args.threads:
-        torch.set_num_threads(args.threads)
+    apply_threads(args)
     try:
         base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile)
-        frames = frames_of(args.scenario, max(args.frames, args.dppso_frames))
+        frames = stepped_frames(scenario_io.load(args.scenario), max(args.frames, args.dppso_frames))
     except ValueError as exc:
         print(f"plan_rate: {exc}", file=sys.stderr)
         return 2
@@ -159,9 +144,7 @@ def main(argv=None) -> int:
         rows.append(run_variant(v, base, frames[:n]))
         print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     print(format_table(rows))
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+    write_json(rows, args.json)
     return 0
 
 

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import json
 import sys
 import time
 from dataclasses import dataclass
@@ -29,6 +28,7 @@ from sepso_planner.config import PlannerConfig
 from sepso_planner.planner import Planner
 from sepso_sim import scenario as scenario_io
 
+from .cli import add_run_args, apply_threads, write_json
 from .frames import stepped_frames
 from .sampling_peer import SamplingPeer
 from .shapely_check import path_collides
@@ -183,12 +183,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--frames", type=int, default=200, help="frames per scenario (default 200)")
     p.add_argument("--scenarios", default=",".join(SCENARIOS), help=f"comma-separated subset of {','.join(SCENARIOS)}")
     p.add_argument("--radius", type=float, default=0.0, help="robot radius in metres (default 0)")
-    p.add_argument("--device", default="auto", help="cpu, cuda or auto (default auto)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
-    p.add_argument("--no-compile", action="store_true", help="run SEPSO eagerly (no torch.compile)")
+    add_run_args(p)
     p.add_argument("--out", default="bench/out/quality", help="folder for quality.csv and quality.png")
-    p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")
     args = p.parse_args(argv)
     if args.frames < 1:
         p.error("--frames must be >= 1")
@@ -199,8 +196,7 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    if args.threads:
-        torch.set_num_threads(args.threads)
+    apply_threads(args)
     try:
         base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile)
         scenarios = {name: scenario_io.load(name) for name in args.scenarios.split(",")}
@@ -221,9 +217,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
     write_csv(rows, out / "quality.csv")
     plot(runs, rows, out / "quality.png")
-    if args.json:
-        with open(args.json, "w") as fh:
-            json.dump([{k: json_value(v) for k, v in r.items()} for r in rows], fh, indent=2)
+    write_json([{k: json_value(v) for k, v in r.items()} for r in rows], args.json)
     print(f"wrote {out / 'quality.csv'} and {out / 'quality.png'}")
     return 0
 
