@@ -43,6 +43,13 @@ from .spin import run_node
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
+def _ros_header(array) -> Header:
+    """The ``std_msgs/Header`` (stamp and frame) of a decoded ObstacleArray."""
+    header = Header(frame_id=array.header.frame_id)
+    header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
+    return header
+
+
 class PlannerNode(Node):
     """Adapter between topics and :class:`sepso_planner.planner.Planner`."""
 
@@ -131,8 +138,7 @@ class PlannerNode(Node):
         except sepso_msgs_json.ObstacleMessageError as exc:
             self._refuse_obstacles(exc)
             return
-        header = Header(frame_id=array.header.frame_id)
-        header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
+        header = _ros_header(array)
         self._scene_msg, self._scene = array, None
         if self._p["plan_rate_hz"] == 0.0 and stamp_tuple(header.stamp) != self._answered:
             self._pending = header
@@ -196,10 +202,7 @@ class PlannerNode(Node):
         if self._scene_msg is None:
             self._status(NodeStatus.NO_OBSTACLES, None, "no obstacle message received yet")
             return
-        stamp = self._scene_msg.header.stamp
-        header = Header(frame_id=self._scene_msg.header.frame_id)
-        header.stamp.sec, header.stamp.nanosec = stamp.sec, stamp.nanosec
-        self._plan(header)
+        self._plan(_ros_header(self._scene_msg))
 
     # -- planning ------------------------------------------------------------
 
