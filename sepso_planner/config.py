@@ -38,6 +38,9 @@ class PlannerConfig:
     shortcut: bool = True  # polish the answer: shortcut, then tighten (off: the paper's raw output)
     refine_rounds: int = 8  # tightening sweeps of the polish (0: shortcut only)
     polish_group_bests: bool = True  # also polish each group's best and return the shortest free result
+    prediction_horizon_s: float = 0.0  # moving-obstacle prediction horizon, seconds (0: off)
+    prediction_weight: float = 0.30  # α_p of the prediction penalty α_p·Q_p^β, metres
+    robot_speed: float = 0.3  # m/s along the path, to time where the robot meets moving obstacles
     device: str = "auto"
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
@@ -59,6 +62,9 @@ class PlannerConfig:
         _check_range("delta", self.delta, 0.0, math.inf)
         _check_range("alpha", self.alpha, 0.0, math.inf)
         _check_range("beta", self.beta, 0.0, 16.0)
+        _check_range("prediction_horizon_s", self.prediction_horizon_s, 0.0, 600.0)
+        _check_range("prediction_weight", self.prediction_weight, 0.0, math.inf)
+        _check_range("robot_speed", self.robot_speed, 1e-3, 100.0)
         if self.device not in DEVICES and not self.device.startswith("cuda:"):
             raise ValueError(f"device must be one of {DEVICES} or 'cuda:N', got {self.device!r}")
         if self.device.startswith("cuda") and not torch.cuda.is_available():
@@ -70,6 +76,11 @@ class PlannerConfig:
         if self.max_iterations is not None:
             return self.max_iterations
         return 50 if self.use_at else 30
+
+    @property
+    def predicts(self) -> bool:
+        """Whether the fitness has the moving-obstacle prediction term."""
+        return self.prediction_horizon_s > 0.0
 
     @property
     def dims(self) -> int:

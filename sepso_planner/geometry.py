@@ -43,13 +43,6 @@ def contact_count_lanes(
     ``radius == 0`` and paths in general position it equals the paper's
     crossing count Q.
 
-    Two segments are within ``r`` iff they properly cross or an endpoint of
-    one is within ``r`` of the other.  Everything is computed per (segment,
-    edge) pair and summed at once, so no ``(P, E, B)`` buffer is stored: the
-    segment's start point against the edge (and its winding), the edge's
-    start vertex against the segment (its end vertex is the next edge's
-    start); the path's last point is tested on its own.
-
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
         edge_c, edge_d: ``(E, 2)`` edge start and end vertices.
@@ -58,28 +51,99 @@ def contact_count_lanes(
     Returns:
         ``(B,)`` float tensor of counts.
     """
+    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edge_c, edge_d, edge_valid, radius)
+    return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+
+
+def predicted_contact_count_lanes(
+    px: torch.Tensor,
+    py: torch.Tensor,
+    edge_c: torch.Tensor,
+    edge_d: torch.Tensor,
+    edge_valid: torch.Tensor,
+    edge_v: torch.Tensor,
+    radius: float,
+    speed: float,
+    horizon: float,
+) -> torch.Tensor:
+    """Contacts of a robot driving each path at ``speed`` with obstacles moving at their velocities.
+
+    The robot leaves the path's first point now and reaches point k at
+    ``t_k = (length up to k) / speed``.  Over one segment both the robot and
+    an obstacle move at constant velocity, so in the obstacle's own frame the
+    robot moves along the straight segment from ``p_k - v·t_k`` to
+    ``p_{k+1} - v·t_{k+1}``: the exact space-time test is the static test of
+    that shifted segment against the obstacle as it is now.  The path is cut
+    where the robot is at ``horizon`` seconds; later motion does not count.
+
+    Args:
+        px, py: ``(P, B)`` path coordinates, lane layout.
+        edge_c, edge_d, edge_valid: ``(E, 2)``, ``(E, 2)``, ``(E,)`` edges now, as for
+            :func:`contact_count_lanes` (typically only those of moving obstacles).
+        edge_v: ``(E, 2)`` velocity of each edge's obstacle, m/s.
+        radius: robot radius; speed: robot speed, m/s; horizon: seconds.
+    Returns:
+        ``(B,)`` float tensor of counts.
+    """
+    px, py, t = _clip_to_horizon(px, py, speed, horizon)  # (P, B) each
+    t = t[:, None, :]  # (P, 1, B)
+    qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
+    qy = py[:, None, :] - edge_v[None, :, 1, None] * t
+    pair, point_last = _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius)
+    soon = (t[:-1] < horizon).to(px.dtype)  # (S, 1, B) segments that start within the horizon
+    return (pair * soon).sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+
+
+def _clip_to_horizon(px: torch.Tensor, py: torch.Tensor, speed: float, horizon: float):
+    """Paths ``(P, B)`` cut where the robot is at ``horizon`` seconds, and each point's time ``(P, B)``.
+
+    Points reached later all move to the point reached at the horizon, so the
+    cut path keeps its point count; the segments between them have zero
+    length and the caller leaves them out.
+    """
+    dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]  # (S, B)
+    t = torch.cat([torch.zeros_like(px[:1]), (dx * dx + dy * dy).sqrt().cumsum(0)]) / speed  # (P, B) seconds
+    crosses = ((t[:-1] <= horizon) & (t[1:] > horizon)).to(px.dtype)  # (S, B) the segment the horizon cuts
+    frac = ((horizon - t[:-1]) / (t[1:] - t[:-1]).clamp_min(1e-12)).clamp(0.0, 1.0) * crosses  # (S, B)
+    hx, hy = (crosses * px[:-1] + frac * dx).sum(0), (crosses * py[:-1] + frac * dy).sum(0)  # (B,)
+    late = t > horizon  # (P, B)
+    return torch.where(late, hx, px), torch.where(late, hy, py), t.clamp_max(horizon)
+
+
+def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
+    """Per (segment, edge) contact terms ``(S, E, B)`` and the last point's ``(1, E, B)``.
+
+    Path points come as ``(P, 1, B)`` (one path for every edge) or
+    ``(P, E, B)`` (a path per edge, as seen from a moving obstacle).  Two
+    segments are within ``r`` iff they properly cross or an endpoint of one
+    is within ``r`` of the other.  Everything is computed per (segment, edge)
+    pair and summed by the caller, so no larger buffer is stored: the
+    segment's start point against the edge (and its winding), the edge's
+    start vertex against the segment (its end vertex is the next edge's
+    start); the path's last point is tested on its own.
+    """
     reach2 = (radius + CONTACT_TOLERANCE) ** 2
     cx, cy = edge_c[None, :, 0, None], edge_c[None, :, 1, None]  # (1, E, 1)
     dy = edge_d[None, :, 1, None]  # (1, E, 1) exact, so neighbouring edges agree on a vertex's side of a ray
     ex, ey = edge_d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
     ee = ex * ex + ey * ey
     # Kept as float: inductor vectorises a float buffer far better than a bool one.
-    valid = edge_valid.to(px.dtype)[None, :, None]  # (1, E, 1)
+    valid = edge_valid.to(qx.dtype)[None, :, None]  # (1, E, 1)
 
-    def near_edge(qx, qy):
-        """Point q ``(K, 1, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
-        qcx, qcy = qx - cx, qy - cy  # (K, E, B)
-        t = ex * qcy - ey * qcx
-        dot = ex * qcx + ey * qcy
-        near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee)) | (qcx * qcx + qcy * qcy <= reach2)
+    def near_edge(ox, oy):
+        """Point o ``(K, 1|E, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
+        ocx, ocy = ox - cx, oy - cy  # (K, E, B)
+        t = ex * ocy - ey * ocx
+        dot = ex * ocx + ey * ocy
+        near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee)) | (ocx * ocx + ocy * ocy <= reach2)
         # Winding number around counter-clockwise polygons (ray towards +x):
-        # summed over all edges, the number of polygons that contain q.
-        up = ((cy <= qy) & (dy > qy) & (t > 0)).to(qx.dtype)
-        down = ((dy <= qy) & (cy > qy) & (t < 0)).to(qx.dtype)
-        return near.to(qx.dtype) * valid + up - down, t
+        # summed over all edges, the number of polygons that contain o.
+        up = ((cy <= oy) & (dy > oy) & (t > 0)).to(ox.dtype)
+        down = ((dy <= oy) & (cy > oy) & (t < 0)).to(ox.dtype)
+        return near.to(ox.dtype) * valid + up - down, t
 
-    ax, ay = px[:-1, None, :], py[:-1, None, :]  # (S, 1, B) segment starts
-    ux, uy = px[1:, None, :] - ax, py[1:, None, :] - ay  # (S, 1, B) segment vectors
+    ax, ay = qx[:-1], qy[:-1]  # (S, 1|E, B) segment starts
+    ux, uy = qx[1:] - ax, qy[1:] - ay  # (S, 1|E, B) segment vectors
     uu = ux * ux + uy * uy
     point_a, t_a = near_edge(ax, ay)  # (S, E, B)
     # Proper crossings: the edge's ends strictly on opposite sides of the
@@ -93,9 +157,9 @@ def contact_count_lanes(
     # segment has none; its point is tested as a path point).
     dot_c = ux * acx + uy * acy
     near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)
-    pair = (proper | near_c).to(px.dtype) * valid + point_a  # (S, E, B)
-    point_last, _ = near_edge(px[-1:, None, :], py[-1:, None, :])  # (1, E, B)
-    return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+    pair = (proper | near_c).to(qx.dtype) * valid + point_a  # (S, E, B)
+    point_last, _ = near_edge(qx[-1:], qy[-1:])  # (1, E, B)
+    return pair, point_last
 
 
 def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:

@@ -3,6 +3,13 @@
 A particle is ``D = 2W`` numbers, the x coordinates of the W free waypoints
 then their y coordinates (the paper's Eq. coordinate); start and goal are
 fixed and added around them.  Like an EvoX ``Problem`` it only evaluates.
+
+With a :class:`Prediction` the fitness gains the moving-obstacle term the
+paper lists as future work, ``α_p·Q_p^β``: ``Q_p`` counts where a robot
+driving the path at its speed would meet the moving obstacles within the
+horizon, if they keep their velocities
+(:func:`~sepso_planner.geometry.predicted_contact_count_lanes`).  ``Q`` (the
+obstacles as they are now) alone still decides what is collision-free.
 """
 
 from __future__ import annotations
@@ -11,7 +18,19 @@ from typing import NamedTuple
 
 import torch
 
-from .geometry import contact_count_lanes, path_length_lanes
+from .geometry import contact_count_lanes, path_length_lanes, predicted_contact_count_lanes
+
+
+class Prediction(NamedTuple):
+    """The moving obstacles' edges and velocities, and the settings of the prediction term."""
+
+    edge_c: torch.Tensor  # (E, 2)
+    edge_d: torch.Tensor  # (E, 2)
+    edge_valid: torch.Tensor  # (E,) bool
+    edge_v: torch.Tensor  # (E, 2) m/s
+    speed: float  # robot speed along the path, m/s
+    horizon: float  # seconds
+    weight: float  # α_p, metres
 
 
 class PathTensors(NamedTuple):
@@ -22,6 +41,7 @@ class PathTensors(NamedTuple):
     edge_c: torch.Tensor  # (E, 2)
     edge_d: torch.Tensor  # (E, 2)
     edge_valid: torch.Tensor  # (E,) bool
+    prediction: Prediction | None = None
 
 
 def path_lanes(x: torch.Tensor, problem: PathTensors) -> tuple[torch.Tensor, torch.Tensor]:
@@ -38,9 +58,19 @@ def path_lanes(x: torch.Tensor, problem: PathTensors) -> tuple[torch.Tensor, tor
 def evaluate(
     x: torch.Tensor, problem: PathTensors, alpha: float, beta: float, radius: float
 ) -> tuple[torch.Tensor, torch.Tensor]:
-    """Fitness and contact count, both ``(G, N)``, of every particle in ``x`` ``(D, G, N)``."""
+    """Fitness and contact count ``Q``, both ``(G, N)``, of every particle in ``x`` ``(D, G, N)``."""
     _, g, n = x.shape
     px, py = path_lanes(x, problem)
     q = contact_count_lanes(px, py, problem.edge_c, problem.edge_d, problem.edge_valid, radius)  # (B,)
     fitness = path_length_lanes(px, py) + alpha * q.pow(beta)
+    if problem.prediction is not None:
+        fitness = fitness + prediction_penalty(px, py, problem.prediction, beta, radius)
     return fitness.view(g, n), q.view(g, n)
+
+
+def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:
+    """``α_p·Q_p^β`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
+    q_p = predicted_contact_count_lanes(
+        px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius, p.speed, p.horizon
+    )  # (B,)
+    return p.weight * q_p.pow(beta)

@@ -7,7 +7,10 @@ AT stops a plan once the best fitness has varied by less than δ (standard
 deviation over the last TW iterations) and the best path is collision-free.
 Whatever stops it, the answer is the best collision-free path seen, if any,
 polished (:mod:`sepso_planner.refine`) together with the group bests: the
-shortest polished candidate that passes the exact check is returned.
+shortest polished candidate that passes the exact check is returned.  With
+moving-obstacle prediction on, the polish knows only where obstacles are now,
+so the unpolished candidates compete too and the lowest length plus
+prediction penalty wins.
 """
 
 from __future__ import annotations
@@ -22,9 +25,12 @@ import torch
 
 from . import swarm
 from .config import PlannerConfig
-from .geometry import contact_count, contact_count_lanes, points_in_collision
+from .geometry import (
+    contact_count, contact_count_lanes, path_length_lanes, points_in_collision, predicted_contact_count_lanes,
+    to_lanes,
+)
 from .hyperparams import HyperParams
-from .path_problem import PathTensors, evaluate
+from .path_problem import PathTensors, Prediction, evaluate, prediction_penalty
 from .scene import Scene, edge_capacity_for
 from .refine import polish
 from .status import PlanResult, PlanStatus
@@ -120,7 +126,20 @@ class Planner:
         self._capacity = capacity
         st = scene.to_tensors(capacity, self.device, self.dtype)
         as_t = lambda a: torch.as_tensor(np.nan_to_num(a), dtype=self.dtype, device=self.device)  # noqa: E731
-        return PathTensors(as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid)
+        return PathTensors(
+            as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid, self._prediction(scene, capacity)
+        )
+
+    def _prediction(self, scene: Scene, capacity: int) -> Prediction | None:
+        """The moving obstacles and settings of the prediction term, or None when it is off."""
+        cfg = self.config
+        if not cfg.predicts:
+            return None
+        mt = scene.to_tensors(capacity, self.device, self.dtype, moving_only=True)
+        return Prediction(
+            mt.edge_c, mt.edge_d, mt.edge_valid, mt.edge_v, cfg.robot_speed, cfg.prediction_horizon_s,
+            cfg.prediction_weight,
+        )
 
     def _check_request(self, scene, problem, start, goal):
         for name, p in (("start", start), ("goal", goal)):
@@ -202,13 +221,25 @@ class Planner:
             full = self._full_path(x[None], problem)[0].cpu().numpy().astype(np.float64)  # (W + 2, 2)
         self._prior = full[1:-1]
         length = float(np.linalg.norm(np.diff(full, axis=0), axis=1).sum())
-        fitness = length if free else float(state.tbest_f)
+        predicted, penalty = self._predicted_contacts(full, problem, radius)
+        fitness = length + penalty if free else float(state.tbest_f)
         status = PlanStatus.OK if free else PlanStatus.NO_COLLISION_FREE_PATH
         message = "" if free else f"no collision-free path found in {iterations} iterations"
         return PlanResult(
             status=status, waypoints=full, length=length, fitness=fitness, iterations=iterations,
-            collision_free=free, truncated=truncated, elapsed_s=time.perf_counter() - t0, message=message,
+            collision_free=free, truncated=truncated, predicted_contacts=predicted,
+            elapsed_s=time.perf_counter() - t0, message=message,
         )
+
+    def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: float) -> tuple[int, float]:
+        """``Q_p`` of one path ``(P, 2)`` and its penalty ``α_p·Q_p^β``; ``(0, 0.0)`` without prediction."""
+        p = problem.prediction
+        if p is None:
+            return 0, 0.0
+        px, py = to_lanes(torch.as_tensor(full, dtype=self.dtype, device=self.device)[None])  # (P, 1)
+        q_p = float(predicted_contact_count_lanes(px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius,
+                                                  p.speed, p.horizon)[0])
+        return int(q_p), p.weight * q_p**self.config.beta
 
     def _candidate_count(self) -> int:
         """How many paths are polished: the best free one, plus each group's best if configured."""
@@ -221,13 +252,23 @@ class Planner:
         return torch.cat([ends[0], x.reshape(c, 2, w).transpose(1, 2), ends[1]], dim=1)
 
     def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> np.ndarray | None:
-        """The shortest polished candidate ``(C, D)`` that passes the exact check, or None if none does."""
+        """The best polished candidate ``(C, D)`` that passes the exact check, or None if none does.
+
+        Best is shortest; with prediction, the raw candidates compete too and
+        best is the lowest length plus prediction penalty.
+        """
+        raw = self._full_path(candidates, problem)  # (C, P, 2)
         done = self._polish(
-            self._full_path(candidates, problem), problem.edge_c, problem.edge_d, problem.edge_valid,
-            radius, self.config.refine_rounds,
+            raw, problem.edge_c, problem.edge_d, problem.edge_valid, radius, self.config.refine_rounds,
         )
-        lengths = torch.where(done.counts == 0, done.lengths, torch.full_like(done.lengths, math.inf))  # (C,)
-        pick = lengths.argmin().view(1)
-        answer = torch.cat([lengths.index_select(0, pick), done.paths.index_select(0, pick).reshape(-1)])
+        paths, counts, scores = done.paths, done.counts, done.lengths  # (C, P, 2), (C,), (C,)
+        if problem.prediction is not None:
+            paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem, radius, self._kernel)])
+            px, py = to_lanes(paths)  # (P, 2C)
+            scores = torch.cat([scores, path_length_lanes(*to_lanes(raw))])
+            scores = scores + prediction_penalty(px, py, problem.prediction, self.config.beta, radius)
+        scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,) or (2C,)
+        pick = scores.argmin().view(1)
+        answer = torch.cat([scores.index_select(0, pick), paths.index_select(0, pick).reshape(-1)])
         answer = answer.cpu().numpy().astype(np.float64)
         return answer[1:].reshape(-1, 2) if np.isfinite(answer[0]) else None

@@ -156,13 +156,15 @@ class SceneTensors:
 
     ``edge_c``/``edge_d`` are ``(E, 2)`` edge ends of counter-clockwise
     polygons; rows past the real edges are zero-length and ``edge_valid`` is
-    False there.  ``E`` is the capacity, fixed per planner.
+    False there.  ``E`` is the capacity, fixed per planner.  ``edge_v`` is
+    the velocity of each edge's obstacle (zero on padding).
     """
 
     edge_c: torch.Tensor  # (E, 2)
     edge_d: torch.Tensor  # (E, 2)
     edge_valid: torch.Tensor  # (E,) bool
     num_edges: int
+    edge_v: torch.Tensor  # (E, 2) m/s
 
 
 @dataclass(frozen=True)
@@ -194,36 +196,39 @@ class Scene:
     def num_edges(self) -> int:
         return sum(len(o.polygon) for o in self.obstacles)
 
-    def edges(self) -> tuple[np.ndarray, np.ndarray]:
-        """All edges ``(E, 2)`` start and end, each polygon counter-clockwise."""
-        starts, ends = [], []
+    def edges(self, moving_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Edges ``(E, 2)`` start, end and obstacle velocity, each polygon counter-clockwise.
+
+        ``moving_only`` keeps the obstacles with a non-zero velocity.
+        """
+        starts, ends, velocities = [], [], []
         for obs in self.obstacles:
+            if moving_only and obs.velocity == (0.0, 0.0):
+                continue
             poly = np.asarray(obs.polygon, dtype=np.float64)
             if signed_area(poly) < 0:
                 poly = poly[::-1]
             starts.append(poly)
             ends.append(np.concatenate([poly[1:], poly[:1]]))
+            velocities.append(np.broadcast_to(obs.velocity, poly.shape))
         if not starts:
-            return np.zeros((0, 2)), np.zeros((0, 2))
-        return np.concatenate(starts), np.concatenate(ends)
+            return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))
+        return np.concatenate(starts), np.concatenate(ends), np.concatenate(velocities)
 
-    def to_tensors(self, capacity: int, device: torch.device | str, dtype=torch.float32) -> SceneTensors:
-        """Pad the edges to ``capacity`` rows on ``device``."""
-        starts, ends = self.edges()
+    def to_tensors(
+        self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False
+    ) -> SceneTensors:
+        """Pad the edges (of the moving obstacles only, if ``moving_only``) to ``capacity`` rows on ``device``."""
+        starts, ends, velocities = self.edges(moving_only)
         e = len(starts)
         if e > capacity:
             raise ValueError(f"scene: {e} obstacle edges exceed the planner's capacity {capacity}")
-        c = np.zeros((capacity, 2))
-        d = np.zeros((capacity, 2))
-        c[:e], d[:e] = starts, ends
+        c, d, v = np.zeros((capacity, 2)), np.zeros((capacity, 2)), np.zeros((capacity, 2))
+        c[:e], d[:e], v[:e] = starts, ends, velocities
         c[e:] = d[e:] = (self.bounds.xmin, self.bounds.ymin)
         valid = np.arange(capacity) < e
-        return SceneTensors(
-            edge_c=torch.as_tensor(c, dtype=dtype, device=device),
-            edge_d=torch.as_tensor(d, dtype=dtype, device=device),
-            edge_valid=torch.as_tensor(valid, device=device),
-            num_edges=e,
-        )
+        as_t = lambda a: torch.as_tensor(a, dtype=dtype, device=device)  # noqa: E731
+        return SceneTensors(as_t(c), as_t(d), torch.as_tensor(valid, device=device), e, as_t(v))
 
     def moved(self, dt: float) -> "Scene":
         """The scene after every obstacle moved ``dt`` seconds at its velocity."""

@@ -33,6 +33,7 @@ class PlanResult:
     iterations: int = 0
     collision_free: bool = False
     truncated: bool = False
+    predicted_contacts: int = 0  # Q_p of the answer (moving-obstacle prediction; 0 when it is off)
     elapsed_s: float = 0.0
     message: str = ""
 

@@ -1,0 +1,126 @@
+"""Moving-obstacle prediction: where a robot driving the path meets obstacles that keep their velocities.
+
+The kernel is checked against a brute-force space-time simulation (shapely,
+dense time samples), then the planner is checked to dodge an obstacle that
+would cross its straight path exactly when the robot gets there.
+"""
+
+import numpy as np
+import pytest
+import torch
+from shapely.geometry import Point, Polygon
+
+from sepso_planner import hyperparams
+from sepso_planner.config import PlannerConfig
+from sepso_planner.geometry import contact_count_lanes, predicted_contact_count_lanes, to_lanes
+from sepso_planner.planner import Planner
+from sepso_planner.scene import Bounds, Obstacle, Scene
+
+BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
+BOX = [(1.8, 2.9), (2.2, 2.9), (2.2, 3.3), (1.8, 3.3)]
+SPEED = 0.3
+
+
+def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0):
+    """Q_p of one path ``(P, 2)`` among ``obstacles``."""
+    t = Scene(tuple(obstacles), BOUNDS, radius).to_tensors(16, "cpu", torch.float64, moving_only=True)
+    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
+    return float(predicted_contact_count_lanes(px, py, t.edge_c, t.edge_d, t.edge_valid, t.edge_v, radius, speed,
+                                               horizon)[0])
+
+
+def simulated_distance(path, obstacle, speed=SPEED, horizon=60.0, samples=4000):
+    """Closest approach of a robot driving ``path`` at ``speed`` to ``obstacle`` moving at its velocity."""
+    path = np.asarray(path, dtype=np.float64)
+    seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
+    ends = np.concatenate([[0.0], np.cumsum(seg)])
+    times = np.linspace(0.0, min(ends[-1] / speed, horizon), samples)
+    poly, v = np.asarray(obstacle.polygon), np.asarray(obstacle.velocity)
+    xs, ys = np.interp(times * speed, ends, path[:, 0]), np.interp(times * speed, ends, path[:, 1])
+    return min(Point(x, y).distance(Polygon(poly + v * t)) for x, y, t in zip(xs, ys, times))
+
+
+def test_obstacle_arriving_when_the_robot_does_is_a_contact():
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))  # covers y = 2 around t = 5 s, when the robot is at x = 2
+    assert predicted([(0.5, 2.0), (3.5, 2.0)], [falling]) > 0
+
+
+def test_obstacle_that_has_passed_before_the_robot_arrives_is_no_contact():
+    fast = Obstacle("box", BOX, velocity=(0.0, -1.0))  # through y = 2 by t = 1.3 s; the robot is at x = 2 at 5 s
+    assert predicted([(0.5, 2.0), (3.5, 2.0)], [fast]) == 0
+
+
+def test_contact_beyond_the_horizon_is_not_counted():
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))
+    assert predicted([(0.5, 2.0), (2.0, 2.0), (3.5, 2.0)], [falling], horizon=3.0) == 0
+
+
+def test_static_obstacles_are_left_to_the_static_count():
+    wall = Obstacle("wall", [(1.9, 1.0), (2.1, 1.0), (2.1, 3.0), (1.9, 3.0)])
+    assert predicted([(0.5, 2.0), (3.5, 2.0)], [wall]) == 0
+
+
+def test_a_still_moving_obstacle_counts_as_the_static_count_at_time_zero():
+    crawling = Obstacle("box", BOX, velocity=(1e-9, 0.0))
+    path = [(1.0, 3.1), (3.0, 3.1)]
+    scene = Scene((crawling,), BOUNDS).to_tensors(16, "cpu", torch.float64)
+    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
+    now = float(contact_count_lanes(px, py, scene.edge_c, scene.edge_d, scene.edge_valid, 0.0)[0])
+    assert now > 0 and predicted(path, [crawling]) == now
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_agrees_with_a_space_time_simulation(seed):
+    rng = np.random.default_rng(seed)
+    radius, margin = 0.1, 0.02
+    checked = 0
+    for _ in range(40):
+        path = rng.uniform(0.3, 3.7, size=(4, 2))
+        centre, v = rng.uniform(1.0, 3.0, 2), rng.uniform(-0.3, 0.3, 2)
+        box = Obstacle("box", [tuple(centre + d) for d in ((-0.2, -0.2), (0.2, -0.2), (0.2, 0.2), (-0.2, 0.2))],
+                       velocity=tuple(v))
+        if Point(*path[0]).distance(Polygon(box.polygon)) <= radius:
+            continue
+        gap = simulated_distance(path, box) - radius
+        if abs(gap) < margin:  # too close to call with time samples
+            continue
+        assert (predicted(path, [box], radius) > 0) == (gap < 0), (path.tolist(), box)
+        checked += 1
+    assert checked >= 20
+
+
+def dodging_scene():
+    return Scene((Obstacle("box", BOX, velocity=(0.0, -0.2)),), BOUNDS, 0.05)
+
+
+def planner(horizon: float) -> Planner:
+    cfg = PlannerConfig(groups=8, particles=40, compile=False, seed=3, prediction_horizon_s=horizon,
+                        robot_speed=SPEED)
+    return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+
+
+def test_without_prediction_the_plan_runs_into_the_arriving_obstacle():
+    result = planner(0.0).plan(dodging_scene(), (0.5, 2.0), (3.5, 2.0))
+    assert result.collision_free and result.predicted_contacts == 0  # not computed without prediction
+    assert simulated_distance(result.waypoints, dodging_scene().obstacles[0]) < 0.05
+
+
+def test_with_prediction_the_plan_dodges_the_arriving_obstacle():
+    result = planner(20.0).plan(dodging_scene(), (0.5, 2.0), (3.5, 2.0))
+    assert result.ok and result.collision_free and result.predicted_contacts == 0
+    assert simulated_distance(result.waypoints, dodging_scene().obstacles[0]) > 0.05
+    assert result.fitness == pytest.approx(result.length)
+
+
+def test_prediction_settings_are_validated():
+    with pytest.raises(ValueError, match="prediction_horizon_s"):
+        PlannerConfig(prediction_horizon_s=-1.0)
+    with pytest.raises(ValueError, match="robot_speed"):
+        PlannerConfig(robot_speed=0.0)
+    with pytest.raises(ValueError, match="prediction_weight"):
+        PlannerConfig(prediction_weight=float("nan"))
+
+
+def test_zero_horizon_counts_only_the_start_as_it_is_now():
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))
+    assert predicted([(0.5, 2.0), (2.0, 3.1), (3.5, 2.0)], [falling], horizon=0.0) == 0
