@@ -28,6 +28,11 @@ planner:
     shortcut: true            # polish the answer: shortcut + corner tightening (false: the paper's raw path)
     refine_rounds: 8          # tightening sweeps (0 = shortcut only)
     polish_group_bests: true  # polish every group's best too; publish the shortest free one
+    # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
+    # path at robot_speed meets obstacles keeping their velocities within the horizon
+    prediction_horizon_s: 0.0 # seconds; 0 = off
+    prediction_weight: 0.3    # metres
+    robot_speed: 0.3          # m/s
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

@@ -37,6 +37,9 @@ PARAMS = (
     ParamSpec("shortcut", True, "Polish the answer (shortcut, then corner tightening); off: the paper's raw output"),
     ParamSpec("refine_rounds", 8, "Corner-tightening sweeps of the polish (0: shortcut only)", (0, 64)),
     ParamSpec("polish_group_bests", True, "Also polish each group's best path and publish the shortest free one"),
+    ParamSpec("prediction_horizon_s", 0.0, "Moving-obstacle prediction horizon, seconds (0: off)", (0.0, 600.0)),
+    ParamSpec("prediction_weight", 0.30, "Weight of the prediction penalty, metres (+ weight·Q_p^beta)", (0.0, 1e6)),
+    ParamSpec("robot_speed", 0.3, "Robot speed along the plan, m/s: when it meets the moving obstacles", (0.001, 100.0)),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
@@ -53,7 +56,8 @@ PARAMS = (
 
 # Changing one of these needs a new engine (new tensors shapes, device or compiled constants).
 REBUILD = {"groups", "particles", "waypoints", "device", "seed", "compile", "edge_capacity",
-           "hyperparams_file", "alpha", "beta", "robot_radius", "refine_rounds", "polish_group_bests", "torch_threads"}
+           "hyperparams_file", "alpha", "beta", "robot_radius", "refine_rounds", "polish_group_bests", "torch_threads",
+           "prediction_horizon_s", "prediction_weight", "robot_speed"}
 
 
 def engine_config(values: dict) -> PlannerConfig:
@@ -65,7 +69,8 @@ def engine_config(values: dict) -> PlannerConfig:
         alpha=values["alpha"], beta=values["beta"], use_pi=values["use_pi"], use_at=values["use_at"],
         shortcut=values["shortcut"], refine_rounds=values["refine_rounds"],
         polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
-        edge_capacity=values["edge_capacity"],
+        edge_capacity=values["edge_capacity"], prediction_horizon_s=values["prediction_horizon_s"],
+        prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
     )
 
 
