@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sepso_sim.follow import advance_along
+from sepso_sim.follow import advance_along, remaining_after
 
 L_PATH = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
 
@@ -47,3 +47,9 @@ def test_random_velocity_changes_are_seeded_and_keep_static_obstacles_still():
     for _ in range(40):
         constant.step()
     assert [o.velocity for o in constant.obstacles()] != [o.velocity for o in a]
+
+
+def test_what_remains_starts_at_the_robot_and_keeps_the_points_ahead():
+    np.testing.assert_allclose(remaining_after(L_PATH, 0.5), [(0.5, 0.0), (1.0, 0.0), (1.0, 2.0)])
+    np.testing.assert_allclose(remaining_after(L_PATH, 2.0), [(1.0, 1.0), (1.0, 2.0)])
+    np.testing.assert_allclose(remaining_after(L_PATH, 9.0), [(1.0, 2.0)])
