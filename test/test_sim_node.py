@@ -90,6 +90,19 @@ def test_lockstep_advances_only_when_the_plan_for_the_current_frame_arrives(sim_
 
 
 @pytest.mark.parametrize("sim_graph", [{"rate_hz": 20.0}], indirect=True)
+def test_listens_to_the_planner_only_while_lockstep_or_follow_plan_needs_it(sim_graph):
+    g, sim, listener = sim_graph
+    subscribed = lambda: sim.count_subscribers("plan") + sim.count_subscribers("plan_status")  # noqa: E731
+    assert subscribed() == 0  # free-running: plans are not even delivered to it
+    sim.set_parameters([Parameter("follow_plan", value=True)])
+    assert g.spin_until(lambda: subscribed() == 2, timeout=5.0)
+    sim.set_parameters([Parameter("follow_plan", value=False)])
+    assert g.spin_until(lambda: subscribed() == 0, timeout=5.0)
+    sim.set_parameters([Parameter("lockstep", value=True)])
+    assert g.spin_until(lambda: subscribed() == 2, timeout=5.0)
+
+
+@pytest.mark.parametrize("sim_graph", [{"rate_hz": 20.0}], indirect=True)
 @pytest.mark.parametrize(
     "name, value, reason",
     [("scenario", "no_such_scenario", "no_such_scenario"), ("rate_hz", 0.0, ""), ("robot_speed", -1.0, ""),

@@ -2,9 +2,10 @@
 
 Topics (relative, so they follow the node's namespace and remappings):
   out ``obstacles`` (std_msgs/String, sepso_msgs_json ObstacleArray),
-      ``obstacle_markers`` (visualization_msgs/MarkerArray),
+      ``obstacle_markers`` (visualization_msgs/MarkerArray, while subscribed),
       ``start``, ``goal`` (geometry_msgs/PoseStamped);
-  in  ``plan`` (nav_msgs/Path): in lockstep mode the next frame waits for it,
+  in  (only with ``lockstep`` or ``follow_plan``)
+      ``plan`` (nav_msgs/Path): in lockstep mode the next frame waits for it,
       with ``follow_plan`` the start drives along it;
       ``plan_status``: in lockstep a frame the planner answered without a path
       (start in collision, no free path, ...) advances too, so it never stalls.
@@ -72,8 +73,8 @@ class SimNode(Node):
         self._pub_markers = self.create_publisher(MarkerArray, "obstacle_markers", STATE_QOS)
         self._pub_start = self.create_publisher(PoseStamped, "start", STATE_QOS)
         self._pub_goal = self.create_publisher(PoseStamped, "goal", STATE_QOS)
-        self.create_subscription(Path, "plan", self._on_plan, STATE_QOS)
-        self.create_subscription(String, "plan_status", self._on_plan_status, STATE_QOS)
+        self._plan_subscriptions = ()
+        self._listen_to_planner()
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
         self._timer = self.create_timer(1.0 / self._p["rate_hz"], self._tick)
@@ -115,6 +116,26 @@ class SimNode(Node):
         if "rate_hz" in names:
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / self._p["rate_hz"], self._tick)
+        if names & {"lockstep", "follow_plan"}:
+            self._listen_to_planner()
+
+    def _listen_to_planner(self) -> None:
+        """Subscribe to ``plan`` and ``plan_status`` only while lockstep or follow_plan reads them.
+
+        A free-running sim ignores the planner; subscribed anyway, every plan
+        would still be delivered to it, costing the planner's publish and this
+        process CPU time on the cores the planner runs on.
+        """
+        wanted = self._p["lockstep"] or self._p["follow_plan"]
+        if wanted and not self._plan_subscriptions:
+            self._plan_subscriptions = (
+                self.create_subscription(Path, "plan", self._on_plan, STATE_QOS),
+                self.create_subscription(String, "plan_status", self._on_plan_status, STATE_QOS),
+            )
+        elif not wanted and self._plan_subscriptions:
+            for subscription in self._plan_subscriptions:
+                self.destroy_subscription(subscription)
+            self._plan_subscriptions = ()
 
     # -- frames ------------------------------------------------------------
 
@@ -168,19 +189,26 @@ class SimNode(Node):
         self._publish_frame()
 
     def _publish_frame(self, header: Header | None = None) -> None:
-        """Publish the current frame; a new frame gets a new stamp, a republished one keeps its own."""
+        """Publish the current frame; a new frame gets a new stamp, a republished one keeps its own.
+
+        What a planner needs goes out first (start and goal, then the obstacles
+        it plans on as soon as they arrive); the markers come last, and only
+        when something (RViz) subscribes: they are pure display and building
+        them costs about as much as encoding the obstacles.
+        """
         if header is None:
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._p["frame_id"])
             self._frame_header = header
             self._waiting_since = self.get_clock().now()
+        (sx, sy), (gx, gy) = self._sim.start_goal()
+        self._pub_start.publish(pose_stamped(sx, sy, header))
+        self._pub_goal.publish(pose_stamped(gx, gy, header))
         obstacles = self._sim.obstacles()
         stamp = sepso_msgs_json.Stamp(*stamp_tuple(header.stamp))
         self._pub_obstacles.publish(String(data=sepso_msgs_json.encode(
             sepso_msgs_json.from_obstacles(obstacles, stamp, header.frame_id))))
-        self._pub_markers.publish(obstacle_markers(obstacles, header))
-        (sx, sy), (gx, gy) = self._sim.start_goal()
-        self._pub_start.publish(pose_stamped(sx, sy, header))
-        self._pub_goal.publish(pose_stamped(gx, gy, header))
+        if self._pub_markers.get_subscription_count() > 0:
+            self._pub_markers.publish(obstacle_markers(obstacles, header))
 
 
 def main(args: list[str] | None = None) -> int:
