@@ -222,7 +222,7 @@ class PlannerNode(Node):
         published = result.collision_free
         if published:
             self._pub_plan.publish(path_message(result.waypoints, header))
-            if self._p["publish_markers"]:
+            if self._p["publish_markers"] and self._pub_markers.get_subscription_count() > 0:
                 self._pub_markers.publish(plan_markers(result.waypoints, header, True))
         self._stats.record(result)
         self._answered = frame
