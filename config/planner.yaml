@@ -33,6 +33,7 @@ planner:
     prediction_horizon_s: 0.0 # seconds; 0 = off
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
+    prediction_spread: 0.0    # m/s: the predicted clearance grows by this per second
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

@@ -51,7 +51,7 @@ def contact_count_lanes(
     Returns:
         ``(B,)`` float tensor of counts.
     """
-    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edge_c, edge_d, edge_valid, radius)
+    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edge_c, edge_d, edge_valid, radius, radius)
     return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
 
@@ -65,6 +65,7 @@ def predicted_contact_count_lanes(
     radius: float,
     speed: float,
     horizon: float,
+    spread: float = 0.0,
 ) -> torch.Tensor:
     """Contacts of a robot driving each path at ``speed`` with obstacles moving at their velocities.
 
@@ -75,13 +76,16 @@ def predicted_contact_count_lanes(
     ``p_{k+1} - v·t_{k+1}``: the exact space-time test is the static test of
     that shifted segment against the obstacle as it is now.  The path is cut
     where the robot is at ``horizon`` seconds; later motion does not count.
+    ``spread`` (m/s) grows the clearance with time, ``radius + spread·t``,
+    for obstacles that may not keep their velocities; a segment is tested
+    with the clearance of its later end.
 
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
         edge_c, edge_d, edge_valid: ``(E, 2)``, ``(E, 2)``, ``(E,)`` edges now, as for
             :func:`contact_count_lanes` (typically only those of moving obstacles).
         edge_v: ``(E, 2)`` velocity of each edge's obstacle, m/s.
-        radius: robot radius; speed: robot speed, m/s; horizon: seconds.
+        radius: robot radius; speed: robot speed, m/s; horizon: seconds; spread: m/s.
     Returns:
         ``(B,)`` float tensor of counts.
     """
@@ -89,7 +93,8 @@ def predicted_contact_count_lanes(
     t = t[:, None, :]  # (P, 1, B)
     qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
     qy = py[:, None, :] - edge_v[None, :, 1, None] * t
-    pair, point_last = _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius)
+    clearance = radius + spread * t  # (P, 1, B)
+    pair, point_last = _contact_terms(qx, qy, edge_c, edge_d, edge_valid, clearance[1:], clearance[-1:])
     soon = (t[:-1] < horizon).to(px.dtype)  # (S, 1, B) segments that start within the horizon
     return (pair * soon).sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
@@ -110,7 +115,7 @@ def _clip_to_horizon(px: torch.Tensor, py: torch.Tensor, speed: float, horizon: 
     return torch.where(late, hx, px), torch.where(late, hy, py), t.clamp_max(horizon)
 
 
-def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
+def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, segment_radius, last_radius):
     """Per (segment, edge) contact terms ``(S, E, B)`` and the last point's ``(1, E, B)``.
 
     Path points come as ``(P, 1, B)`` (one path for every edge) or
@@ -120,9 +125,11 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
     pair and summed by the caller, so no larger buffer is stored: the
     segment's start point against the edge (and its winding), the edge's
     start vertex against the segment (its end vertex is the next edge's
-    start); the path's last point is tested on its own.
+    start); the path's last point is tested on its own.  The clearances are
+    numbers, or tensors ``(S, 1, B)`` and ``(1, 1, B)`` of one per segment and
+    for the last point.
     """
-    reach2 = (radius + CONTACT_TOLERANCE) ** 2
+    reach2 = (segment_radius + CONTACT_TOLERANCE) ** 2
     cx, cy = edge_c[None, :, 0, None], edge_c[None, :, 1, None]  # (1, E, 1)
     dy = edge_d[None, :, 1, None]  # (1, E, 1) exact, so neighbouring edges agree on a vertex's side of a ray
     ex, ey = edge_d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
@@ -130,7 +137,7 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
     # Kept as float: inductor vectorises a float buffer far better than a bool one.
     valid = edge_valid.to(qx.dtype)[None, :, None]  # (1, E, 1)
 
-    def near_edge(ox, oy):
+    def near_edge(ox, oy, reach2):
         """Point o ``(K, 1|E, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
         ocx, ocy = ox - cx, oy - cy  # (K, E, B)
         t = ex * ocy - ey * ocx
@@ -145,7 +152,7 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
     ax, ay = qx[:-1], qy[:-1]  # (S, 1|E, B) segment starts
     ux, uy = qx[1:] - ax, qy[1:] - ay  # (S, 1|E, B) segment vectors
     uu = ux * ux + uy * uy
-    point_a, t_a = near_edge(ax, ay)  # (S, E, B)
+    point_a, t_a = near_edge(ax, ay, reach2)  # (S, E, B)
     # Proper crossings: the edge's ends strictly on opposite sides of the
     # segment's line, and the segment's ends strictly on opposite sides of
     # the edge's (d = c + e and b = a + u give the far-end sides from k).
@@ -158,7 +165,7 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, radius: float):
     dot_c = ux * acx + uy * acy
     near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)
     pair = (proper | near_c).to(qx.dtype) * valid + point_a  # (S, E, B)
-    point_last, _ = near_edge(qx[-1:], qy[-1:])  # (1, E, B)
+    point_last, _ = near_edge(qx[-1:], qy[-1:], (last_radius + CONTACT_TOLERANCE) ** 2)  # (1, E, B)
     return pair, point_last
 
 

@@ -31,6 +31,7 @@ class Prediction(NamedTuple):
     speed: float  # robot speed along the path, m/s
     horizon: float  # seconds
     weight: float  # α_p, metres
+    spread: float = 0.0  # m/s: clearance growth for obstacles that may change velocity
 
 
 class PathTensors(NamedTuple):
@@ -71,6 +72,6 @@ def evaluate(
 def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:
     """``α_p·Q_p^β`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
     q_p = predicted_contact_count_lanes(
-        px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius, p.speed, p.horizon
+        px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius, p.speed, p.horizon, p.spread
     )  # (B,)
     return p.weight * q_p.pow(beta)

@@ -86,9 +86,11 @@ class Planner:
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
 
-    def reset(self) -> None:
-        """Forget the previous path: the next plan seeds PI around the straight line."""
+    def reset(self, seed: int | None = None) -> None:
+        """Forget the previous path (the next plan seeds PI around the straight line); reseed if ``seed`` is given."""
         self._prior = None
+        if seed is not None:
+            self._generator.manual_seed(seed)
 
     def warmup(self, scene: Scene) -> float:
         """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds."""
@@ -138,7 +140,7 @@ class Planner:
         mt = scene.to_tensors(capacity, self.device, self.dtype, moving_only=True)
         return Prediction(
             mt.edge_c, mt.edge_d, mt.edge_valid, mt.edge_v, cfg.robot_speed, cfg.prediction_horizon_s,
-            cfg.prediction_weight,
+            cfg.prediction_weight, cfg.prediction_spread,
         )
 
     def _check_request(self, scene, problem, start, goal):
@@ -238,7 +240,7 @@ class Planner:
             return 0, 0.0
         px, py = to_lanes(torch.as_tensor(full, dtype=self.dtype, device=self.device)[None])  # (P, 1)
         q_p = float(predicted_contact_count_lanes(px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius,
-                                                  p.speed, p.horizon)[0])
+                                                  p.speed, p.horizon, p.spread)[0])
         return int(q_p), p.weight * q_p**self.config.beta
 
     def _candidate_count(self) -> int:

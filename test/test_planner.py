@@ -156,3 +156,13 @@ def test_auto_device_is_cpu_without_cuda():
 def test_bad_configuration_is_refused_naming_the_field(changes, field):
     with pytest.raises(ValueError, match=field):
         PlannerConfig(**changes)
+
+
+def test_reset_with_a_seed_replays_a_plan_exactly():
+    scene = Scene((Obstacle("box", [(1.5, 1.5), (2.5, 1.5), (2.5, 2.5), (1.5, 2.5)]),), Bounds(0, 0, 4, 4))
+    planner = Planner(PlannerConfig(particles=20, compile=False), hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    planner.reset(7)
+    first = planner.plan(scene, (0.5, 0.5), (3.5, 3.5)).waypoints
+    planner.plan(scene, (0.5, 0.6), (3.5, 3.5))
+    planner.reset(7)
+    np.testing.assert_array_equal(planner.plan(scene, (0.5, 0.5), (3.5, 3.5)).waypoints, first)

@@ -16,10 +16,10 @@ def test_the_defaults_configure_the_paper_planner_without_prediction():
 def test_prediction_parameters_reach_the_engine_and_rebuild_it():
     cfg = planner_params.engine_config({**DEFAULTS, "prediction_horizon_s": 4.0, "robot_speed": 0.5})
     assert cfg.predicts and cfg.prediction_horizon_s == 4.0 and cfg.robot_speed == 0.5
-    assert {"prediction_horizon_s", "prediction_weight", "robot_speed"} <= planner_params.REBUILD
+    assert {"prediction_horizon_s", "prediction_weight", "robot_speed", "prediction_spread"} <= planner_params.REBUILD
 
 
-@pytest.mark.parametrize("name, value", [("robot_speed", 0.0), ("prediction_horizon_s", -1.0)])
+@pytest.mark.parametrize("name, value", [("robot_speed", 0.0), ("prediction_horizon_s", -1.0), ("prediction_spread", -0.1)])
 def test_bad_prediction_values_are_refused_with_a_reason(name, value):
     with pytest.raises(ValueError, match=name):
         planner_params.validate({**DEFAULTS, name: value})

@@ -21,23 +21,23 @@ BOX = [(1.8, 2.9), (2.2, 2.9), (2.2, 3.3), (1.8, 3.3)]
 SPEED = 0.3
 
 
-def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0):
+def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0, spread=0.0):
     """Q_p of one path ``(P, 2)`` among ``obstacles``."""
     t = Scene(tuple(obstacles), BOUNDS, radius).to_tensors(16, "cpu", torch.float64, moving_only=True)
     px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
     return float(predicted_contact_count_lanes(px, py, t.edge_c, t.edge_d, t.edge_valid, t.edge_v, radius, speed,
-                                               horizon)[0])
+                                               horizon, spread)[0])
 
 
-def simulated_distance(path, obstacle, speed=SPEED, horizon=60.0, samples=4000):
-    """Closest approach of a robot driving ``path`` at ``speed`` to ``obstacle`` moving at its velocity."""
+def simulated_distance(path, obstacle, speed=SPEED, horizon=60.0, samples=4000, spread=0.0):
+    """Closest approach, less ``spread·t``, of a robot driving ``path`` at ``speed`` to ``obstacle`` moving on."""
     path = np.asarray(path, dtype=np.float64)
     seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
     ends = np.concatenate([[0.0], np.cumsum(seg)])
     times = np.linspace(0.0, min(ends[-1] / speed, horizon), samples)
     poly, v = np.asarray(obstacle.polygon), np.asarray(obstacle.velocity)
     xs, ys = np.interp(times * speed, ends, path[:, 0]), np.interp(times * speed, ends, path[:, 1])
-    return min(Point(x, y).distance(Polygon(poly + v * t)) for x, y, t in zip(xs, ys, times))
+    return min(Point(x, y).distance(Polygon(poly + v * t)) - spread * t for x, y, t in zip(xs, ys, times))
 
 
 def test_obstacle_arriving_when_the_robot_does_is_a_contact():
@@ -69,8 +69,15 @@ def test_a_still_moving_obstacle_counts_as_the_static_count_at_time_zero():
     assert now > 0 and predicted(path, [crawling]) == now
 
 
-@pytest.mark.parametrize("seed", range(6))
-def test_agrees_with_a_space_time_simulation(seed):
+def test_spread_keeps_the_robot_further_from_obstacles_that_may_turn():
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.1))  # 0.4 m above the path when the robot passes at 5 s
+    path = [(0.5, 2.0), (3.5, 2.0)]
+    assert predicted(path, [falling], radius=0.1) == 0
+    assert predicted(path, [falling], radius=0.1, spread=0.1) > 0
+
+
+@pytest.mark.parametrize("seed, spread", [(s, 0.0) for s in range(4)] + [(s, 0.05) for s in range(4, 6)])
+def test_agrees_with_a_space_time_simulation(seed, spread):
     rng = np.random.default_rng(seed)
     radius, margin = 0.1, 0.02
     checked = 0
@@ -81,10 +88,12 @@ def test_agrees_with_a_space_time_simulation(seed):
                        velocity=tuple(v))
         if Point(*path[0]).distance(Polygon(box.polygon)) <= radius:
             continue
-        gap = simulated_distance(path, box) - radius
+        gap = simulated_distance(path, box, spread=spread) - radius
         if abs(gap) < margin:  # too close to call with time samples
             continue
-        assert (predicted(path, [box], radius) > 0) == (gap < 0), (path.tolist(), box)
+        hit = predicted(path, [box], radius, spread=spread) > 0
+        # Exact for fixed clearance; with spread a segment takes its later end's clearance, so it may only over-count.
+        assert hit == (gap < 0) if spread == 0 else hit or gap > 0, (path.tolist(), box)
         checked += 1
     assert checked >= 20
 

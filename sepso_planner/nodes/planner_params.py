@@ -40,6 +40,7 @@ PARAMS = (
     ParamSpec("prediction_horizon_s", 0.0, "Moving-obstacle prediction horizon, seconds (0: off)", (0.0, 600.0)),
     ParamSpec("prediction_weight", 0.30, "Weight of the prediction penalty, metres (+ weight·Q_p^beta)", (0.0, 1e6)),
     ParamSpec("robot_speed", 0.3, "Robot speed along the plan, m/s: when it meets the moving obstacles", (0.001, 100.0)),
+    ParamSpec("prediction_spread", 0.0, "Growth of the predicted clearance, m/s, for obstacles that may turn", (0.0, 100.0)),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
@@ -57,7 +58,7 @@ PARAMS = (
 # Changing one of these needs a new engine (new tensors shapes, device or compiled constants).
 REBUILD = {"groups", "particles", "waypoints", "device", "seed", "compile", "edge_capacity",
            "hyperparams_file", "alpha", "beta", "robot_radius", "refine_rounds", "polish_group_bests", "torch_threads",
-           "prediction_horizon_s", "prediction_weight", "robot_speed"}
+           "prediction_horizon_s", "prediction_weight", "robot_speed", "prediction_spread"}
 
 
 def engine_config(values: dict) -> PlannerConfig:
@@ -71,6 +72,7 @@ def engine_config(values: dict) -> PlannerConfig:
         polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
         edge_capacity=values["edge_capacity"], prediction_horizon_s=values["prediction_horizon_s"],
         prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
+        prediction_spread=values["prediction_spread"],
     )
 
 
