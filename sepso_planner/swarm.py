@@ -101,6 +101,27 @@ def update_bests(state: SwarmState, fitness: torch.Tensor) -> SwarmState:
     )
 
 
+def update(x, v, pbest_x, gbest_x, tbest_x, c, w, r, v_max, lower, upper) -> tuple[torch.Tensor, torch.Tensor]:
+    """Eq. TOF_V and TOF_X with clipping on tensors of any layout that broadcast against ``x``.
+
+    The one place the update is written: :func:`move` calls it on the
+    ``(D, G, N)`` layout, the evolver's batched lower swarms on their own.
+
+    Args:
+        c: ``(3, ...)`` c1, c2, c3; r: ``(3, ...)`` R1, R2, R3; w: inertia;
+        v_max: the velocity limit; lower, upper: the box, all shaped to
+        broadcast against ``x``.
+
+    Returns:
+        The new positions and velocities, both shaped like ``x``.
+    """
+    # The three pulls are summed term by term: a stack of them would become a
+    # full (3, ...) buffer under torch.compile, written and read back each move.
+    pull = c[0] * r[0] * (pbest_x - x) + c[1] * r[1] * (gbest_x - x) + c[2] * r[2] * (tbest_x - x)
+    v = torch.clamp(w * v + pull, -v_max, v_max)
+    return torch.clamp(x + v, lower, upper), v
+
+
 def move(
     state: SwarmState,
     params: GroupParams,
@@ -109,16 +130,15 @@ def move(
     lower: torch.Tensor,
     upper: torch.Tensor,
 ) -> SwarmState:
-    """Eq. TOF_V and TOF_X with clipping.
+    """Eq. TOF_V and TOF_X with clipping (:func:`update`) of a ``(D, G, N)`` swarm.
 
     Args:
         w: ``(1, G, 1)`` inertia of this iteration (:func:`inertia`).
         r: ``(3, 1, G, N)`` uniform random numbers R1, R2, R3, one per particle.
         lower, upper: ``(D,)`` search box.
     """
-    x = state.x
-    pull = torch.stack([state.pbest_x - x, state.gbest_x - x, state.tbest_x - x])  # (3, D, G, N)
-    v = w * state.v + (params.c * r * pull).sum(0)  # (D, G, N)
-    v = torch.maximum(torch.minimum(v, params.v_max), -params.v_max)
-    x = torch.maximum(torch.minimum(x + v, upper[:, None, None]), lower[:, None, None])
+    x, v = update(
+        state.x, state.v, state.pbest_x, state.gbest_x, state.tbest_x, params.c, w, r, params.v_max,
+        lower[:, None, None], upper[:, None, None],
+    )
     return state._replace(x=x, v=v)
