@@ -1,8 +1,9 @@
 """End-to-end latency in a ROS graph: sim free-running at a fixed rate, planner event-driven.
 
 Starts the sim and the planner as two processes (as the demo does) and
-watches from a third: latency is the time from a frame's stamp (taken by the
-sim when it publishes) to the moment its plan arrives here, so it includes
+watches from a third with the demo's :class:`~sepso_planner.demo.recorder.FrameRecorder`:
+latency is the time from a frame's stamp (taken by the sim when it
+publishes) to the moment its plan arrives at the recorder, so it includes
 DDS both ways, the planner's input sync and the plan itself.  Frames the
 planner never answered were skipped (depth-1 subscriptions drop stale frames
 instead of queueing them).  The planner's resident memory is read from /proc
@@ -31,52 +32,11 @@ def rss_mb(pid: int) -> float:
     return float("nan")
 
 
-class LatencyProbe:
-    """Counts sim frames and times each plan's arrival against its frame stamp."""
-
-    def __init__(self, node):
-        from nav_msgs.msg import Path as PathMsg
-        from std_msgs.msg import String
-
-        from sepso_planner.demo.recorder import RECORD_QOS, STATUS_QOS
-
-        self.node = node
-        self.frames: set[tuple[int, int]] = set()
-        self.latency_ms: dict[tuple[int, int], float] = {}
-        self.status: dict[tuple[int, int], dict] = {}
-        self.ready = False
-        node.create_subscription(String, "obstacles", self._on_obstacles, RECORD_QOS)
-        node.create_subscription(PathMsg, "plan", self._on_plan, RECORD_QOS)
-        node.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
-
-    @staticmethod
-    def _now_ns() -> int:
-        return time.time_ns()
-
-    def _on_obstacles(self, msg) -> None:
-        import sepso_msgs_json
-
-        stamp = sepso_msgs_json.decode(msg.data).header.stamp
-        if self.ready:
-            self.frames.add((stamp.sec, stamp.nanosec))
-
-    def _on_plan(self, msg) -> None:
-        s = msg.header.stamp
-        self.latency_ms[(s.sec, s.nanosec)] = (self._now_ns() - (s.sec * 10**9 + s.nanosec)) / 1e6
-
-    def _on_status(self, msg) -> None:
-        from sepso_planner.nodes import plan_report
-
-        doc = plan_report.parse(msg.data)
-        self.ready |= doc["status"] == "READY"
-        if doc["frame_stamp"] and plan_report.is_final(doc):
-            self.status[(doc["frame_stamp"]["sec"], doc["frame_stamp"]["nanosec"])] = doc
-
-
 def measure(args, out: Path) -> dict:
     """Run the graph until ``args.frames`` sim frames have gone by after warm-up; returns the figures."""
     import rclpy
-    from rclpy.node import Node
+
+    from sepso_planner.demo.recorder import FrameRecorder
 
     domain = processes.unique_domain_id()
     os.environ.update(processes.node_environment(domain))
@@ -86,20 +46,21 @@ def measure(args, out: Path) -> dict:
     }
     params = processes.write_params_file(out / "params.yaml", overrides)
     rclpy.init(args=[])
-    node = Node("latency_probe")
-    probe = LatencyProbe(node)
+    recorder = FrameRecorder(name="latency_probe")
     try:
         with processes.NodeProcesses(params, out / "logs", domain) as nodes:
             planner_pid = nodes.procs["planner"].pid
-            _spin_until(node, lambda: probe.ready, args.startup_timeout, nodes)
+            _spin_until(recorder, lambda: recorder.ready, args.startup_timeout, nodes)
             rss_start = rss_mb(planner_pid)
-            _spin_until(node, lambda: len(probe.frames) >= args.frames, args.frames / args.rate * 5 + 60, nodes)
-            _spin_for(node, 0.5)  # the last plans in flight
+            warm_up = {r.stamp for r in (*recorder.completed, *recorder.pending)}
+            _spin_until(recorder, lambda: recorder.seen - len(warm_up) >= args.frames, args.frames / args.rate * 5 + 60, nodes)
+            _spin_for(recorder, 0.5)  # the last plans in flight
             rss_end = rss_mb(planner_pid)
+        records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp not in warm_up and "obstacles" in r.arrived_ns]
     finally:
-        node.destroy_node()
+        recorder.destroy_node()
         rclpy.try_shutdown()
-    return summarise(probe, rss_start, rss_end)
+    return summarise(records, rss_start, rss_end)
 
 
 def _spin_until(node, predicate, timeout: float, nodes) -> None:
@@ -120,16 +81,16 @@ def _spin_for(node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.02)
 
 
-def summarise(probe: LatencyProbe, rss_start: float, rss_end: float) -> dict:
-    frames = sorted(probe.frames)
-    planned = [f for f in frames if f in probe.status]
-    latency = np.array([probe.latency_ms[f] for f in planned if f in probe.latency_ms])
-    plan_ms = np.array([probe.status[f]["plan_time_ms"] for f in planned if "plan_time_ms" in probe.status[f]])
-    free = [probe.status[f].get("collision_free", False) for f in planned]
+def summarise(records: list, rss_start: float, rss_end: float) -> dict:
+    """The figures over ``records`` (FrameRecord of every frame after warm-up, answered or not)."""
+    planned = [r for r in records if r.status is not None]
+    latency = np.array([r.latency_ms("path") for r in planned if r.path is not None])
+    plan_ms = np.array([r.status["plan_time_ms"] for r in planned if "plan_time_ms" in r.status])
+    free = [r.status.get("collision_free", False) for r in planned]
     return {
-        "frames": len(frames),
+        "frames": len(records),
         "frames_planned": len(planned),
-        "frames_skipped": len(frames) - len(planned),
+        "frames_skipped": len(records) - len(planned),
         "latency_ms_mean": float(latency.mean()) if latency.size else float("nan"),
         "latency_ms_p99": float(np.percentile(latency, 99)) if latency.size else float("nan"),
         "plan_ms_mean": float(plan_ms.mean()) if plan_ms.size else float("nan"),

@@ -3,12 +3,15 @@
 A frame (keyed by its stamp) is complete once the planner's final
 ``plan_status`` for it is in, and, when that status says a path was
 published, the path too.  Completed frames go to ``on_frame`` in order of
-completion; nothing here plans or checks, it only records.
+completion; nothing here plans or checks, it only records: what arrived,
+and when (wall clock, the clock the sim stamps frames with), so a benchmark
+reads end-to-end latency off the records.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
@@ -37,6 +40,13 @@ class FrameRecord:
     goal: tuple[float, float] | None = None
     path: np.ndarray | None = None  # (P, 2)
     status: dict | None = None
+    arrived_ns: dict[str, int] = field(default_factory=dict)  # field name -> first arrival, ns since the epoch
+
+    def latency_ms(self, name: str = "path") -> float | None:
+        """Time from the frame's stamp to the first arrival of ``name`` here, ms (None if it never came)."""
+        if name not in self.arrived_ns:
+            return None
+        return (self.arrived_ns[name] - (self.stamp[0] * 10**9 + self.stamp[1])) / 1e6
 
     @property
     def complete(self) -> bool:
@@ -56,9 +66,9 @@ class FrameRecorder(Node):
         self.lifecycle: list[dict] = []  # planner statuses that close no frame (WARMING_UP, READY, ...)
         self._answered = False  # a final plan_status has arrived
         self.create_subscription(String, "obstacles", self._on_obstacles, RECORD_QOS)
-        self.create_subscription(PoseStamped, "start", lambda m: self._set(m.header.stamp, start=pose_xy(m)), RECORD_QOS)
-        self.create_subscription(PoseStamped, "goal", lambda m: self._set(m.header.stamp, goal=pose_xy(m)), RECORD_QOS)
-        self.create_subscription(Path, "plan", lambda m: self._set(m.header.stamp, path=path_points(m)), RECORD_QOS)
+        self.create_subscription(PoseStamped, "start", self._storing("start", pose_xy), RECORD_QOS)
+        self.create_subscription(PoseStamped, "goal", self._storing("goal", pose_xy), RECORD_QOS)
+        self.create_subscription(Path, "plan", self._storing("path", path_points), RECORD_QOS)
         self.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
 
     @property
@@ -70,31 +80,52 @@ class FrameRecorder(Node):
         """
         return self._answered or any(doc["status"] == "READY" for doc in self.lifecycle)
 
+    @property
+    def pending(self) -> tuple[FrameRecord, ...]:
+        """Frames seen but not complete (yet, or ever: a frame the planner skipped stays here)."""
+        return tuple(self._frames.values())
+
+    @property
+    def seen(self) -> int:
+        """How many distinct frames anything has arrived for."""
+        return len(self._frames) + len(self.completed)
+
     def _record(self, stamp) -> FrameRecord:
         key = stamp if isinstance(stamp, tuple) else stamp_tuple(stamp)
         return self._frames.setdefault(key, FrameRecord(key))
 
-    def _set(self, stamp, **fields) -> None:
+    def _storing(self, name: str, read: Callable) -> Callable:
+        """A callback for a stamped message: ``read(msg)`` becomes the field ``name`` of the message's frame."""
+        def callback(msg) -> None:
+            arrived_ns = time.time_ns()
+            self._set(msg.header.stamp, arrived_ns, **{name: read(msg)})
+        return callback
+
+    def _set(self, stamp, arrived_ns: int, **fields) -> None:
+        """Store ``fields`` on the frame's record; ``arrived_ns`` is taken as the callback starts, before any decoding."""
         record = self._record(stamp)
         for name, value in fields.items():
             setattr(record, name, value)
+            record.arrived_ns.setdefault(name, arrived_ns)
         self._maybe_complete(record)
 
     def _on_obstacles(self, msg: String) -> None:
+        arrived_ns = time.time_ns()
         try:
             array = sepso_msgs_json.decode(msg.data)
         except sepso_msgs_json.ObstacleMessageError:
             return  # a test's deliberate garbage; the sim never sends it
-        self._set((array.header.stamp.sec, array.header.stamp.nanosec), obstacles=tuple(array.obstacles))
+        self._set((array.header.stamp.sec, array.header.stamp.nanosec), arrived_ns, obstacles=tuple(array.obstacles))
 
     def _on_status(self, msg: String) -> None:
+        arrived_ns = time.time_ns()
         doc = plan_report.parse(msg.data)
         stamp = doc["frame_stamp"]
         if not plan_report.is_final(doc) or stamp is None:
             self.lifecycle.append(doc)
             return
         self._answered = True
-        self._set((stamp["sec"], stamp["nanosec"]), status=doc)
+        self._set((stamp["sec"], stamp["nanosec"]), arrived_ns, status=doc)
 
     def _maybe_complete(self, record: FrameRecord) -> None:
         if record.complete and self._frames.pop(record.stamp, None) is not None:
