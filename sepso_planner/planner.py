@@ -119,7 +119,7 @@ class Planner:
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         state, best, iterations, truncated = self._run(state, best, problem, params, lower, upper, scene.robot_radius)
-        return self._result(state, best, problem, scene.robot_radius, iterations, truncated, t0)
+        return self._result(state, best, problem, scene, iterations, truncated, t0)
 
     # -- internals -------------------------------------------------------
 
@@ -212,7 +212,8 @@ class Planner:
                 return state, best, k + 1, True
         return state, best, budget, False
 
-    def _result(self, state, best, problem, radius, iterations, truncated, t0) -> PlanResult:
+    def _result(self, state, best, problem, scene, iterations, truncated, t0) -> PlanResult:
+        radius = scene.robot_radius
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
         full = None
@@ -221,6 +222,8 @@ class Planner:
             full = self._polish_best(candidates, problem, radius)
         if full is None:  # no polish, or (never seen) no polished candidate passed: the raw path
             full = self._full_path(x[None], problem)[0].cpu().numpy().astype(np.float64)  # (W + 2, 2)
+        # float32 search-box clipping can land a hair outside the float64 bounds; the next start must not
+        full = np.clip(full, scene.bounds.lower, scene.bounds.upper)
         self._prior = full[1:-1]
         length = float(np.linalg.norm(np.diff(full, axis=0), axis=1).sum())
         predicted, penalty = self._predicted_contacts(full, problem, radius)

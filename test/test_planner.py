@@ -166,3 +166,14 @@ def test_reset_with_a_seed_replays_a_plan_exactly():
     planner.plan(scene, (0.5, 0.6), (3.5, 3.5))
     planner.reset(7)
     np.testing.assert_array_equal(planner.plan(scene, (0.5, 0.5), (3.5, 3.5)).waypoints, first)
+
+
+def test_waypoints_stay_inside_the_float64_bounds_so_the_robot_can_plan_from_them():
+    # A wall leaves only a gap at the map's right edge, where float32 clipping sits a hair beyond 3.66.
+    bounds = Bounds(0.0, 0.0, 3.66, 3.66)
+    scene = Scene((Obstacle("wall", [(0.0, 1.5), (3.5, 1.5), (3.5, 2.0), (0.0, 2.0)]),), bounds)
+    planner = Planner(PlannerConfig(particles=40, compile=False, seed=1), hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    result = planner.plan(scene, (3.66, 0.5), (3.66, 3.0))
+    assert result.ok
+    assert (result.waypoints >= bounds.lower).all() and (result.waypoints <= bounds.upper).all()
+    assert planner.plan(scene, result.waypoints[3], (3.66, 3.0)).status != PlanStatus.OUT_OF_BOUNDS
