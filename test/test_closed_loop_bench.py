@@ -26,3 +26,28 @@ def test_a_short_episode_reports_its_figures():
     assert episode.frames <= 3 and len(episode.plan_ms) == episode.frames
     row = closed_loop.summarise("random", False, [episode])
     assert {"mode", "prediction", "seeds", "arrival_rate", "collisions", "mean_time_to_goal_s", "mean_plan_ms"} <= set(row)
+
+
+def square_scene(radius=0.08):
+    from sepso_planner.scene import Bounds, Obstacle, Scene
+
+    return Scene((Obstacle("box", [tuple(p) for p in SQUARE]),), Bounds(0.0, 0.0, 4.0, 4.0), radius)
+
+
+def test_an_occupied_goal_stages_the_robot_at_the_nearest_free_point():
+    from shapely.geometry import Point, Polygon
+
+    goal = np.array([1.5, 1.5])  # the square's centre
+    staging = closed_loop.staging_point(square_scene(), goal, clearance=0.13)
+    assert Point(*staging).distance(Polygon(SQUARE)) > 0.13
+    assert np.linalg.norm(staging - goal) < 0.71  # half the side plus the clearance, rounded up to a ring
+
+
+def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
+    route = closed_loop.backing_off(square_scene(), np.array([2.05, 1.5]), step=0.15)
+    np.testing.assert_allclose(route, [[2.05, 1.5], [2.20, 1.5]])
+
+
+def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
+    planner = closed_loop.make_planner("cpu", compile_=False, horizon=4.0)
+    assert planner.config.predicts and planner.config.robot_speed == closed_loop.LoopSettings.speed
