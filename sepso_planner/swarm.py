@@ -58,8 +58,12 @@ def group_params(hp: HyperParams, lower: torch.Tensor, upper: torch.Tensor) -> G
     return GroupParams(c, col("w_init")[None, :, None], col("w_end")[None, :, None], v_max)
 
 
-def inertia(params: GroupParams, k: int, budget: int) -> torch.Tensor:
-    """Eq. TOF_omega: per-group inertia ``(1, G, 1)`` at iteration k of ``budget``."""
+def inertia(params: GroupParams, k: int | torch.Tensor, budget: int) -> torch.Tensor:
+    """Eq. TOF_omega: per-group inertia ``(1, G, 1)`` at iteration k of ``budget``.
+
+    ``k`` may be a tensor of iterations ``(T, 1, 1, 1)``, giving all T at once
+    ``(T, 1, G, 1)``, each equal to its one-iteration value.
+    """
     return params.w_init - (params.w_init - params.w_end) * (k / budget)
 
 
