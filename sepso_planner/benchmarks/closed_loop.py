@@ -165,6 +165,7 @@ def summarise(mode: str, prediction: bool, episodes: list[Episode]) -> dict:
         "mean_plan_ms": float(np.mean([m for e in episodes for m in e.plan_ms])),
         "frames_without_plan": sum(e.frames_without_plan for e in episodes),
         "collided_seeds": [i for i, e in enumerate(episodes) if e.collided],
+        "timed_out_seeds": [i for i, e in enumerate(episodes) if not e.arrived and not e.collided],
     }
 
 
@@ -177,8 +178,9 @@ def format_table(rows: list[dict]) -> str:
         lines.append(f"{r['mode']:<8}{str(r['prediction']):>11}{r['seeds']:>7}{r['arrival_rate']:>9.1%}{r['collisions']:>11}"
                      f"{r['timeouts']:>9}{r['mean_time_to_goal_s']:>8.1f}{r['mean_travelled_m']:>8.2f}{r['mean_plan_ms']:>9.2f}"
                      f"{r['frames_without_plan']:>9}")
-    lines += [f"collided seeds, {r['mode']}, prediction {r['prediction']}: {r['collided_seeds']}"
-              for r in rows if r["collided_seeds"]]
+    for kind in ("collided", "timed_out"):
+        lines += [f"{kind} seeds, {r['mode']}, prediction {r['prediction']}: {r[kind + '_seeds']}"
+                  for r in rows if r[kind + "_seeds"]]
     return "\n".join(lines)
 
 
