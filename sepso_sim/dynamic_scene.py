@@ -85,6 +85,19 @@ class DynamicScene:
             for oid, poly, vel, st in zip(self._ids, self._polygons, self._velocity, self._static)
         )
 
+    def obstacle_states(self) -> tuple[tuple[str, tuple[tuple[float, float], ...], tuple[float, float], bool], ...]:
+        """The obstacles at the current time as plain ``(id, polygon, velocity, static)`` values, not re-checked.
+
+        Motion only translates the scenario's checked polygons, so their shapes
+        stay valid.  For callers that check them anyway (the sim node's message
+        encoder does), this skips ``Obstacle``'s checks, which cost more than
+        the rest of a frame's stepping.
+        """
+        return tuple(
+            (oid, tuple(map(tuple, poly.tolist())), tuple(vel.tolist()), bool(st))
+            for oid, poly, vel, st in zip(self._ids, self._polygons, self._velocity, self._static)
+        )
+
     def planning_scene(self, robot_radius: float = 0.0) -> Scene:
         """The current obstacles as an engine ``Scene`` in the search bounds."""
         return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius)

@@ -18,6 +18,9 @@ import sepso_msgs_json
 from sepso_planner.nodes.conversions import pose_stamped, stamp_seconds, stamp_tuple
 from sepso_planner.nodes.qos import STATE_QOS
 from sepso_planner.nodes.sim_node import SimNode
+from sepso_planner.scene import Obstacle
+from sepso_sim import scenario as scenario_io
+from sepso_sim.dynamic_scene import DynamicScene
 
 from ros_graph import Graph
 
@@ -125,3 +128,11 @@ def test_a_bad_scenario_file_fails_at_start_naming_the_file_and_the_field(tmp_pa
     assert proc.returncode == 2
     assert str(bad) in proc.stderr and "frame_dt" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_obstacle_states_are_the_obstacles_as_plain_values():
+    """The sim node encodes these unchecked values (encode checks them): they must be exactly the obstacles."""
+    sim = DynamicScene(scenario_io.load("paper"), velocity_change_rate=0.5)
+    for _ in range(40):
+        sim.step(0.3)
+        assert [Obstacle(*state) for state in sim.obstacle_states()] == list(sim.obstacles())

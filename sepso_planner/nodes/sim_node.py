@@ -191,9 +191,11 @@ class SimNode(Node):
     def _publish_frame(self, header: Header | None = None) -> None:
         """Publish the current frame; a new frame gets a new stamp, a republished one keeps its own.
 
-        What a planner needs goes out first (start and goal, then the obstacles
-        it plans on as soon as they arrive); the markers come last, and only
-        when something (RViz) subscribes: they are pure display and building
+        What a planner needs goes out first: start and goal (cheap), then the
+        obstacles, so the message a planner plans on arrives last and every
+        subscriber woken by it (each decodes it) finds this process done,
+        not competing with it for the cores.  The markers come after, and only
+        when something (RViz) subscribes: they are pure display, and building
         them costs about as much as encoding the obstacles.
         """
         if header is None:
@@ -203,12 +205,16 @@ class SimNode(Node):
         (sx, sy), (gx, gy) = self._sim.start_goal()
         self._pub_start.publish(pose_stamped(sx, sy, header))
         self._pub_goal.publish(pose_stamped(gx, gy, header))
-        obstacles = self._sim.obstacles()
-        stamp = sepso_msgs_json.Stamp(*stamp_tuple(header.stamp))
-        self._pub_obstacles.publish(String(data=sepso_msgs_json.encode(
-            sepso_msgs_json.from_obstacles(obstacles, stamp, header.frame_id))))
+        array = self._obstacle_array(header)
+        self._pub_obstacles.publish(String(data=sepso_msgs_json.encode(array)))
         if self._pub_markers.get_subscription_count() > 0:
-            self._pub_markers.publish(obstacle_markers(obstacles, header))
+            self._pub_markers.publish(obstacle_markers(array.obstacles, header))
+
+    def _obstacle_array(self, header: Header) -> sepso_msgs_json.ObstacleArray:
+        """The current obstacles as a message; ``encode`` checks each polygon, so they are not checked here first."""
+        stamp = sepso_msgs_json.Stamp(*stamp_tuple(header.stamp))
+        msgs = tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states())
+        return sepso_msgs_json.ObstacleArray(sepso_msgs_json.Header(stamp, header.frame_id), msgs)
 
 
 def main(args: list[str] | None = None) -> int:
