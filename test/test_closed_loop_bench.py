@@ -1,8 +1,13 @@
 """Smoke test of the closed-loop benchmark: its collision check and a short episode."""
 
+import json
+
 import numpy as np
+import pytest
+import torch
 
 from sepso_planner.benchmarks import closed_loop
+from sepso_planner.geometry import contact_count
 
 SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
 
@@ -51,3 +56,23 @@ def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
 def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
     planner = closed_loop.make_planner("cpu", compile_=False, horizon=4.0)
     assert planner.config.predicts and planner.config.robot_speed == closed_loop.LoopSettings.speed
+
+
+def test_the_benchmark_prints_and_writes_both_settings(tmp_path, capsys):
+    out = tmp_path / "closed_loop.json"
+    argv = ["--seeds", "1", "--modes", "bounce", "--max-frames", "2", "--no-compile", "--json", str(out)]
+    assert closed_loop.main(argv) == 0
+    rows = json.loads(out.read_text())
+    assert [(r["mode"], r["prediction"]) for r in rows] == [("bounce", False), ("bounce", True)]
+    assert "arrived" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("start, end", [((0.5, 1.5), (2.5, 1.5)), ((0.5, 0.93), (2.5, 0.93)), ((0.5, 0.5), (2.5, 0.5)),
+                                        ((2.04, 0.5), (2.04, 2.5)), ((1.2, 1.2), (1.8, 1.8))])
+def test_the_disc_check_agrees_with_the_engine_on_still_obstacles(start, end):
+    radius = 0.05
+    robot, after = np.array(start), np.array(end)
+    shapely_says = closed_loop.touches(robot, [SQUARE], [SQUARE], radius, 50, after)
+    tensors = square_scene(radius).to_tensors(16, "cpu", torch.float64)
+    engine_says = bool(contact_count(torch.tensor([[start, end]], dtype=torch.float64), tensors, radius)[0] > 0)
+    assert shapely_says == engine_says

@@ -194,19 +194,21 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help=f"prediction horizon in seconds (default {LoopSettings.horizon})")
     p.add_argument("--spread", type=float, default=LoopSettings.spread,
                    help=f"prediction clearance growth in m/s (default {LoopSettings.spread})")
+    p.add_argument("--max-frames", type=int, default=LoopSettings.max_frames,
+                   help=f"frames before an episode times out (default {LoopSettings.max_frames})")
     add_run_args(p)
     args = p.parse_args(argv)
     if args.seeds < 1 or any(m not in MODES for m in args.modes.split(",")):
         p.error(f"--seeds must be >= 1 and --modes a subset of {list(MODES)}")
-    if not 0.0 < args.horizon <= 600.0 or not 0.0 <= args.spread <= 100.0:
-        p.error("--horizon must be in (0, 600] seconds and --spread in [0, 100] m/s")
+    if not 0.0 < args.horizon <= 600.0 or not 0.0 <= args.spread <= 100.0 or args.max_frames < 1:
+        p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
     return args
 
 
 def main(argv=None) -> int:
     args = parse_args(argv)
     apply_threads(args)
-    settings = LoopSettings(horizon=args.horizon, spread=args.spread)
+    settings = LoopSettings(horizon=args.horizon, spread=args.spread, max_frames=args.max_frames)
     warm = DynamicScene(random_scenario(0, n_moving=6, n_static=2, size_m=3.66))
     warm_scene = warm.planning_scene(robot_radius=settings.radius + settings.margin)  # the radius is compiled in
     rows = []
