@@ -74,6 +74,25 @@ def test_each_member_keeps_its_own_team_best():
     assert state.tbest_x[0, :, 0].tolist() == [2.0, 2.0, 4.0, 4.0]
 
 
+def test_particle_major_fold_keeps_the_engine_bests_ties_included():
+    gen = torch.Generator().manual_seed(3)
+    d, members, g, n = 3, 2, 3, 4
+    x = torch.rand(d, members * g, n, generator=gen)  # (D, B·G, N)
+    grouped = lower.init_members(x, torch.zeros_like(x), members)
+    lanes = lower.init_lanes(x.permute(2, 0, 1).contiguous(), torch.zeros(n, d, members * g), members)
+    for _ in range(3):
+        fitness = torch.randint(0, 3, (members * g, n), generator=gen).float()  # many ties
+        grouped = lower.update_bests(grouped, fitness, members)
+        lanes = lower.fold_lanes(lanes, fitness.T.contiguous(), members)
+        x = torch.rand(d, members * g, n, generator=gen)
+        grouped, lanes = grouped._replace(x=x), lanes._replace(x=x.permute(2, 0, 1).contiguous())
+    assert torch.equal(lanes.pbest_x, grouped.pbest_x.permute(2, 0, 1))
+    assert torch.equal(lanes.gbest_x[0], grouped.gbest_x[:, :, 0])
+    assert torch.equal(lanes.tbest_x[0], grouped.tbest_x[:, :, 0])
+    assert torch.equal(lanes.tbest_index, grouped.tbest_index)
+    assert torch.equal(lanes.tbest_f, grouped.tbest_f)
+
+
 def test_benchmark_functions_are_zero_at_their_minimum():
     for name, fn in problems.FUNCTIONS.items():
         best = torch.ones(30, 1, 1) if name == "rosenbrock" else torch.zeros(30, 1, 1)
