@@ -12,6 +12,7 @@ import json
 import math
 import re
 import reprlib
+from dataclasses import replace
 
 from sepso_planner import scene
 
@@ -171,8 +172,7 @@ def _read_obstacle(value, field: str) -> ObstacleMsg:
     )
     if obstacle.static and obstacle.velocity != (0.0, 0.0):
         raise ObstacleMessageError(f"{field}.velocity", "a static obstacle must have velocity [0, 0]")
-    to_engine_obstacle(obstacle, f"{field}.polygon")  # zero area, crossing edges
-    return obstacle
+    return replace(obstacle, engine=to_engine_obstacle(obstacle, f"{field}.polygon"))  # zero area, crossing edges
 
 
 # --- single values -----------------------------------------------------------

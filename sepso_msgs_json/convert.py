@@ -14,7 +14,9 @@ from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Sta
 
 
 def to_engine_obstacle(msg: ObstacleMsg, field: str) -> Obstacle:
-    """The engine obstacle of ``msg``; an obstacle the engine refuses is reported at ``field``."""
+    """The engine obstacle of ``msg`` (the one ``decode`` checked, if any); a refusal is reported at ``field``."""
+    if msg.engine is not None:
+        return msg.engine
     try:
         return Obstacle(msg.id, msg.polygon, msg.velocity, msg.static)
     except (TypeError, ValueError) as exc:

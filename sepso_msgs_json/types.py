@@ -7,7 +7,7 @@ by hand cannot reach the wire unchecked.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 NANOSECONDS_PER_SECOND = 1_000_000_000
 
@@ -53,12 +53,17 @@ class Header:
 
 @dataclass(frozen=True)
 class ObstacleMsg:
-    """One simple polygon (metres) moving at ``velocity`` (m/s); static ones do not move."""
+    """One simple polygon (metres) moving at ``velocity`` (m/s); static ones do not move.
+
+    ``engine`` is the engine obstacle ``decode`` checked it as, kept so that
+    building the planning scene does not check the same polygon again.
+    """
 
     id: str
     polygon: tuple[tuple[float, float], ...]
     velocity: tuple[float, float]
     static: bool
+    engine: object = field(default=None, compare=False, repr=False)  # sepso_planner.scene.Obstacle | None
 
 
 @dataclass(frozen=True)

@@ -377,3 +377,14 @@ def test_any_payload_decodes_to_a_usable_scene_or_a_message_error(payload):
     assert len(scene.obstacles) == len(array.obstacles)
     assert msgs.decode(msgs.encode(array)) == array
     assert VALIDATOR.is_valid(json.loads(payload))
+
+
+def test_a_decoded_scene_reuses_the_obstacles_decode_checked(monkeypatch):
+    box = msgs.ObstacleMsg("box", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0)), (0.1, 0.0), False)
+    text = msgs.encode(msgs.ObstacleArray(msgs.Header(msgs.Stamp(1, 0), "map"), (box,)))
+    array = msgs.decode(text)
+    checks = []
+    monkeypatch.setattr(Obstacle, "__post_init__", lambda self: checks.append(self.id))
+    built = msgs.to_scene(array, (0.0, 0.0, 4.0, 4.0), 0.0)
+    assert checks == [] and [o.id for o in built.obstacles] == ["box"]
+    assert array.obstacles[0] == box  # the kept engine obstacle plays no part in equality
