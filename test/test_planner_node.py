@@ -100,6 +100,7 @@ def test_a_frame_gets_a_stamped_path_from_start_to_goal_and_a_status(graph):
     heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
     assert 2 * math.atan2(q.z, q.w) == pytest.approx(heading, abs=1e-6)
     assert status["iterations"] > 0 and status["plan_time_ms"] > 0 and status["length_m"] > 4.2
+    assert status["predicted_contacts"] == 0  # prediction is off by default
 
 
 def test_diagnostics_report_rate_and_plan_times(graph):
