@@ -32,7 +32,7 @@ from .geometry import (
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, Prediction, evaluate, prediction_penalty
 from .scene import Scene, edge_capacity_for
-from .refine import Polisher
+from .refine import polish
 from .status import PlanResult, PlanStatus
 
 
@@ -81,7 +81,7 @@ class Planner:
         if config.compile and iteration is None:
             step = torch.compile(step, dynamic=False, fullgraph=True)
             self._kernel = torch.compile(contact_count_lanes, dynamic=False, fullgraph=True)
-        self._polish = Polisher(compile=config.compile)
+        self._polish = torch.compile(polish, dynamic=False, fullgraph=True) if config.compile else polish
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints

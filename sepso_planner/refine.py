@@ -5,9 +5,8 @@ raw path in the best homotopy class can look longer than a tight one in a
 worse class.  :func:`polish` takes a batch of candidate paths, makes each as
 short as its own geometry allows, and reports the exact contact count of the
 result, so the caller can pick the shortest free one.  Everything is tensor
-code with static shapes; :class:`Polisher` compiles its three stages (the
-shortcut, one tightening round, the final check) once each and loops the
-round, so the compile time does not grow with the number of rounds.
+code with static shapes: one ``torch.compile`` of :func:`polish` runs it as
+one call on CPU or CUDA.
 
 Two steps, each never lengthening a path:
 
@@ -115,46 +114,33 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
     return out
 
 
-def _tighten_round(paths, edge_c, edge_d, edge_valid, radius: float, steps: int = 8, kernel=contact_count_lanes):
-    """One elastic-band sweep: the odd interior points, then the even ones, by steps ``1, 1/2, ...``."""
-    sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (steps,)
-    edges = (edge_c, edge_d, edge_valid)
-    for first in (1, 2):
-        paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
+def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes):
+    """``rounds`` elastic-band sweeps over the interior points of ``paths`` ``(C, P, 2)``."""
+    sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (S,) 1, 1/2, ...
+    for _ in range(rounds):
+        for first in (1, 2):
+            paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
     return paths
 
 
-def _shortcut_stage(paths, edge_c, edge_d, edge_valid, radius: float) -> torch.Tensor:
-    """:func:`shortcut` with the edges as separate arguments, the form ``torch.compile`` gets."""
-    return shortcut(paths, (edge_c, edge_d, edge_valid), radius)
-
-
-def _checked(paths, edge_c, edge_d, edge_valid, radius: float) -> Polished:
-    """``paths`` ``(C, P, 2)`` with their exact counts at ``radius`` and their lengths."""
-    counts = _count(paths[:, None], (edge_c, edge_d, edge_valid), radius, contact_count_lanes)[:, 0]  # (C,)
-    lanes = paths.transpose(0, 1)  # (P, C, 2)
-    return Polished(paths, counts, path_length_lanes(lanes[..., 0], lanes[..., 1]))
-
-
-class Polisher:
+def polish(
+    paths: torch.Tensor,
+    edge_c: torch.Tensor,
+    edge_d: torch.Tensor,
+    edge_valid: torch.Tensor,
+    radius: float,
+    rounds: int,
+    kernel=contact_count_lanes,
+) -> Polished:
     """Shortcut then tighten candidates ``(C, P, 2)``; their exact counts at ``radius`` and lengths.
 
     A candidate's polished path is free wherever its own segments were, so a
     free candidate stays free; the returned counts are the exact check of
-    what is returned, never of an earlier stage.  With ``compile`` each stage
-    is compiled once (the round is looped, not unrolled).
+    what is returned, never of an earlier stage.
     """
-
-    def __init__(self, compile: bool = False):
-        wrap = (lambda f: torch.compile(f, dynamic=False, fullgraph=True)) if compile else (lambda f: f)
-        self._shortcut, self._round, self._check = wrap(_shortcut_stage), wrap(_tighten_round), wrap(_checked)
-
-    def __call__(self, paths, edge_c, edge_d, edge_valid, radius: float, rounds: int) -> Polished:
-        safe = radius + POLISH_MARGIN
-        out = self._shortcut(paths, edge_c, edge_d, edge_valid, safe)
-        for _ in range(rounds):
-            out = self._round(out, edge_c, edge_d, edge_valid, safe)
-        return self._check(out, edge_c, edge_d, edge_valid, radius)
-
-
-polish = Polisher()  # the eager form, for tests and for callers that compile it whole
+    edges = (edge_c, edge_d, edge_valid)
+    safe = radius + POLISH_MARGIN
+    out = tighten(shortcut(paths, edges, safe, kernel), edges, safe, rounds, kernel=kernel)
+    counts = _count(out[:, None], edges, radius, kernel)[:, 0]  # (C,)
+    lanes = out.transpose(0, 1)  # (P, C, 2)
+    return Polished(out, counts, path_length_lanes(lanes[..., 0], lanes[..., 1]))
