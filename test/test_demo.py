@@ -31,3 +31,13 @@ def test_bad_arguments_are_refused_without_a_traceback():
     assert proc.returncode == 2 and "--frames" in proc.stderr and "Traceback" not in proc.stderr
     proc = subprocess.run([sys.executable, "-m", "sepso_planner.demo.cli", "--scenario", "nope"], capture_output=True, text=True)
     assert proc.returncode == 2 and "nope" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_arrival_is_the_middleware_reception_time_when_the_rmw_gives_one():
+    import time
+
+    from sepso_planner.demo.recorder import arrival_ns
+
+    assert arrival_ns({"received_timestamp": 123, "source_timestamp": 100}) == 123
+    before = time.time_ns()
+    assert before <= arrival_ns({"received_timestamp": 0}) <= time.time_ns()

@@ -3,8 +3,9 @@
 Starts the sim and the planner as two processes (as the demo does) and
 watches from a third with the demo's :class:`~sepso_planner.demo.recorder.FrameRecorder`:
 latency is the time from a frame's stamp (taken by the sim when it
-publishes) to the moment its plan arrives at the recorder, so it includes
-DDS both ways, the planner's input sync and the plan itself.  Frames the
+publishes) to the moment its plan arrives at the recorder's middleware (the
+rmw's reception timestamp, so the recorder's own scheduling is left out), so
+it includes DDS both ways, the planner's input sync and the plan itself.  Frames the
 planner never answered were skipped (depth-1 subscriptions drop stale frames
 instead of queueing them).  The planner's resident memory is read from /proc
 once it is ready and again at the end.

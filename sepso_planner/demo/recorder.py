@@ -55,6 +55,12 @@ class FrameRecord:
         return self.path is not None or not self.status.get("path_published", False)
 
 
+def arrival_ns(info) -> int:
+    """When the middleware received a message (``MessageInfo``), so this process's own scheduling is not
+    counted; the callback's time where the rmw gives no reception timestamp."""
+    return info.get("received_timestamp") or time.time_ns()
+
+
 class FrameRecorder(Node):
     """Subscribes to a run's topics and hands each completed frame to ``on_frame``."""
 
@@ -96,29 +102,28 @@ class FrameRecorder(Node):
 
     def _storing(self, name: str, read: Callable) -> Callable:
         """A callback for a stamped message: ``read(msg)`` becomes the field ``name`` of the message's frame."""
-        def callback(msg) -> None:
-            arrived_ns = time.time_ns()
-            self._set(msg.header.stamp, arrived_ns, **{name: read(msg)})
+        def callback(msg, info) -> None:
+            self._set(msg.header.stamp, arrival_ns(info), **{name: read(msg)})
         return callback
 
     def _set(self, stamp, arrived_ns: int, **fields) -> None:
-        """Store ``fields`` on the frame's record; ``arrived_ns`` is taken as the callback starts, before any decoding."""
+        """Store ``fields`` on the frame's record; ``arrived_ns`` is when the message reached this process."""
         record = self._record(stamp)
         for name, value in fields.items():
             setattr(record, name, value)
             record.arrived_ns.setdefault(name, arrived_ns)
         self._maybe_complete(record)
 
-    def _on_obstacles(self, msg: String) -> None:
-        arrived_ns = time.time_ns()
+    def _on_obstacles(self, msg: String, info) -> None:
+        arrived_ns = arrival_ns(info)
         try:
             array = sepso_msgs_json.decode(msg.data)
         except sepso_msgs_json.ObstacleMessageError:
             return  # a test's deliberate garbage; the sim never sends it
         self._set((array.header.stamp.sec, array.header.stamp.nanosec), arrived_ns, obstacles=tuple(array.obstacles))
 
-    def _on_status(self, msg: String) -> None:
-        arrived_ns = time.time_ns()
+    def _on_status(self, msg: String, info) -> None:
+        arrived_ns = arrival_ns(info)
         doc = plan_report.parse(msg.data)
         stamp = doc["frame_stamp"]
         if not plan_report.is_final(doc) or stamp is None:
