@@ -211,6 +211,15 @@ def test_a_valid_runtime_change_takes_effect_before_the_next_plan(graph):
     assert planner._planner.config.delta == 0.3 and planner._planner.config.particles == 16
 
 
+def test_prediction_switched_on_at_runtime_plans_with_it(graph):
+    g, planner, client = graph
+    result = planner.set_parameters([Parameter("prediction_horizon_s", value=3.0), Parameter("robot_speed", value=0.5)])
+    assert all(r.successful for r in result)
+    _, status = send_and_wait(g, client)
+    assert planner._planner.config.predicts and planner._planner.config.robot_speed == 0.5
+    assert status["status"] == "OK" and status["predicted_contacts"] == 0
+
+
 @pytest.mark.parametrize(
     "name, value, reason",
     [
@@ -220,6 +229,7 @@ def test_a_valid_runtime_change_takes_effect_before_the_next_plan(graph):
         ("device", "tpu", "device"),
         ("hyperparams_file", "no_such_set", "no_such_set"),
         ("particles", 0, "particles"),
+        ("robot_speed", 0.0, "robot_speed"),
     ],
 )
 def test_an_invalid_runtime_change_is_refused_with_a_reason(graph, name, value, reason):
