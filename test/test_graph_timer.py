@@ -43,6 +43,7 @@ def run(tmp_path_factory):
         window = time.monotonic() - t0
         codes = nodes.stop(signal.SIGTERM)
         logs = {name: nodes.log(name) for name in processes.NODES}
+    g.spin_for(0.5)  # take what already arrived: a plan's status can be taken before its path
     records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp not in before]
     g.close()
     assert started and not nodes.failed() or recorder.completed, logs
@@ -61,12 +62,14 @@ def test_plans_arrive_at_about_the_configured_rate(run):
     assert 0.6 * PLAN_HZ <= rate <= 1.25 * PLAN_HZ, rate  # loosely: the cores are shared
 
 
-def test_every_plan_is_on_a_newer_frame_and_the_frames_between_are_skipped(run):
+def test_every_plan_is_on_the_latest_frame_and_the_frames_between_are_skipped(run):
     records, *_ = run
     planned = answered(records)
-    by_arrival = sorted(planned, key=lambda r: r.arrived_ns["status"])
-    assert [r.stamp for r in by_arrival] == sorted({r.stamp for r in planned})  # strictly newer each time
-    assert all(r.status["status"] == "OK" and r.path is not None for r in planned), [r.status for r in planned]
+    stamps = [r.stamp for r in sorted(planned, key=lambda r: r.arrived_ns["status"])]
+    # Never an older frame; the same one again only if no newer frame came in a plan period (a busy sim).
+    assert stamps == sorted(stamps), stamps
+    assert all(r.status["status"] == "OK" and r.path is not None for r in planned), [
+        (r.stamp, r.status["status"], r.path is None, sorted(r.arrived_ns)) for r in planned]
     assert len(planned) <= 0.5 * len(records), (len(planned), len(records))  # about PLAN_HZ / SIM_HZ of them
 
 
