@@ -69,9 +69,13 @@ def evaluate(
     return fitness.view(g, n), q.view(g, n)
 
 
-def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:
-    """``α_p·Q_p^β`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
-    q_p = predicted_contact_count_lanes(
+def predicted_contacts(px: torch.Tensor, py: torch.Tensor, p: Prediction, radius: float) -> torch.Tensor:
+    """``Q_p`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
+    return predicted_contact_count_lanes(
         px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius, p.speed, p.horizon, p.spread
-    )  # (B,)
-    return p.weight * q_p.pow(beta)
+    )
+
+
+def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:
+    """``α_p·Q_p^β`` ``(B,)`` of paths ``(P, B)``."""
+    return p.weight * predicted_contacts(px, py, p, radius).pow(beta)

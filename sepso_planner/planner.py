@@ -25,12 +25,9 @@ import torch
 
 from . import swarm
 from .config import PlannerConfig
-from .geometry import (
-    contact_count, contact_count_lanes, path_length_lanes, points_in_collision, predicted_contact_count_lanes,
-    to_lanes,
-)
+from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
 from .hyperparams import HyperParams
-from .path_problem import PathTensors, Prediction, evaluate, prediction_penalty
+from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty
 from .scene import Scene, edge_capacity_for
 from .refine import polish
 from .status import PlanResult, PlanStatus
@@ -242,8 +239,7 @@ class Planner:
         if p is None:
             return 0, 0.0
         px, py = to_lanes(torch.as_tensor(full, dtype=self.dtype, device=self.device)[None])  # (P, 1)
-        q_p = float(predicted_contact_count_lanes(px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius,
-                                                  p.speed, p.horizon, p.spread)[0])
+        q_p = float(predicted_contacts(px, py, p, radius)[0])
         return int(q_p), p.weight * q_p**self.config.beta
 
     def _candidate_count(self) -> int:
