@@ -90,10 +90,10 @@ def run_episode(planner: Planner, seed: int, mode: str, s: LoopSettings) -> Epis
         route, planned, ms = next_route(planner, scene, robot, goal, route, s)
         plan_ms.append(ms)
         unplanned += not planned
-        before = [np.array(o.polygon) for o in sim.obstacles()]
+        before = [np.array(o.polygon) for o in scene.obstacles]  # the scene just planned in: the same instant
         route = remaining_after(route, s.speed * s.dt)
         sim.step(s.dt)
-        after = [np.array(o.polygon) for o in sim.obstacles()]
+        after = [np.array(polygon) for _, polygon, _, _ in sim.obstacle_states()]  # translated, no re-check
         collided = touches(robot, before, after, s.radius, s.substeps, route[0])
         travelled += float(np.linalg.norm(route[0] - robot))
         robot = route[0]
