@@ -7,6 +7,7 @@ compiled planner never recompiles while the obstacle set changes within it.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Sequence
@@ -83,16 +84,6 @@ def signed_area(polygon: np.ndarray) -> float:
     return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]) + x[-1] * y[0] - x[0] * y[-1])
 
 
-def _orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Twice the signed area of triangles ``abc``, broadcast over leading axes ``(..., 2)``."""
-    return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
-
-
-def _on_segment(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
-    """Whether ``c`` lies in the bounding box of segment ``ab`` (used where ``abc`` is collinear)."""
-    return ((np.minimum(a, b) <= c) & (c <= np.maximum(a, b))).all(axis=-1)
-
-
 def _is_strictly_convex(poly: tuple[tuple[float, float], ...]) -> bool:
     """True if every turn has the same sign and the turns add up to one full turn.
 
@@ -110,22 +101,36 @@ def _is_strictly_convex(poly: tuple[tuple[float, float], ...]) -> bool:
     return same_sign and abs(abs(sum(turns)) - 2 * math.pi) < 1e-6
 
 
+@functools.lru_cache(maxsize=64)
+def _edge_pair_triangles(n: int) -> np.ndarray:
+    """Vertex indices ``(3, 4, K)`` of the triangles abc, abd, cda, cdb for every pair of
+    non-adjacent edges ab, cd of an n-gon: their orientations decide whether the two edges meet."""
+    i, j = np.triu_indices(n, k=2)  # pairs i < j - 1: never the same or consecutive edges
+    keep = ~((i == 0) & (j == n - 1))  # edge 0 and edge n-1 share vertex 0
+    a, c = i[keep], j[keep]
+    b, d = (a + 1) % n, (c + 1) % n
+    return np.stack([np.stack([a, a, c, c]), np.stack([b, b, d, d]), np.stack([c, d, a, b])])
+
+
 def _is_simple(poly: np.ndarray) -> bool:
     """True if no two non-adjacent edges of the closed polygon ``(n, 2)`` share a point.
 
-    All edge pairs at once: ``(n, n)`` orientation tests, with touching and
-    collinear overlap counted as a crossing.
+    All edge pairs at once, each as four orientation tests; touching and
+    collinear overlap count as a crossing.  A message's polygons are checked
+    on every frame, so the rare touching test runs only when some triangle is flat.
     """
-    n = len(poly)
-    a, b = poly[:, None, :], np.roll(poly, -1, axis=0)[:, None, :]  # edge i: (n, 1, 2)
-    c, d = poly[None, :, :], np.roll(poly, -1, axis=0)[None, :, :]  # edge j: (1, n, 2)
-    o1, o2, o3, o4 = _orient(a, b, c), _orient(a, b, d), _orient(c, d, a), _orient(c, d, b)  # (n, n)
-    proper = (o1 * o2 < 0) & (o3 * o4 < 0)
-    touch = ((o1 == 0) & _on_segment(a, b, c)) | ((o2 == 0) & _on_segment(a, b, d))
-    touch |= ((o3 == 0) & _on_segment(c, d, a)) | ((o4 == 0) & _on_segment(c, d, b))
-    i, j = np.triu_indices(n, k=2)  # pairs i < j - 1: never the same or consecutive edges
-    keep = ~((i == 0) & (j == n - 1))  # edge 0 and edge n-1 share vertex 0
-    return not (proper | touch)[i[keep], j[keep]].any()
+    o, p, q = _edge_pair_triangles(len(poly))  # (4, K) each: triangle o-p-q
+    x, y = poly[:, 0], poly[:, 1]
+    ox, oy, px, py, qx, qy = x[o], y[o], x[p], y[p], x[q], y[q]
+    turn = (px - ox) * (qy - oy) - (py - oy) * (qx - ox)  # (4, K) twice the signed areas
+    if ((turn[0] * turn[1] < 0) & (turn[2] * turn[3] < 0)).any():
+        return False  # a proper crossing
+    flat = turn == 0
+    if not flat.any():
+        return True
+    # q on the line through o and p touches the edge o-p if it lies within the edge's bounding box
+    within = (np.minimum(ox, px) <= qx) & (qx <= np.maximum(ox, px)) & (np.minimum(oy, py) <= qy) & (qy <= np.maximum(oy, py))
+    return not (flat & within).any()
 
 
 def _validate_obstacle(obs: Obstacle) -> None:

@@ -120,3 +120,34 @@ def test_a_large_self_crossing_polygon_is_caught_too():
     with pytest.raises(ValueError, match="not a simple polygon"):
         Obstacle("ring", ring)
     Obstacle("circle", [(math.cos(a), math.sin(a)) for a in angles])  # the untouched ring is fine
+
+
+def _edges_meet(a, b, c, d) -> bool:
+    """Reference, one pair at a time: do closed segments ab and cd share a point?"""
+    def turn(o, p, q):
+        return (p[0] - o[0]) * (q[1] - o[1]) - (p[1] - o[1]) * (q[0] - o[0])
+
+    def within(o, p, q):
+        return min(o[0], p[0]) <= q[0] <= max(o[0], p[0]) and min(o[1], p[1]) <= q[1] <= max(o[1], p[1])
+
+    t = turn(a, b, c), turn(a, b, d), turn(c, d, a), turn(c, d, b)
+    if t[0] * t[1] < 0 and t[2] * t[3] < 0:
+        return True
+    return any(z == 0 and within(o, p, q) for z, (o, p, q) in zip(t, ((a, b, c), (a, b, d), (c, d, a), (c, d, b))))
+
+
+def test_simplicity_agrees_with_a_pair_by_pair_reference_on_grid_polygons_full_of_touching_cases():
+    from sepso_planner.scene import _is_simple
+
+    rng = np.random.default_rng(7)
+    verdicts = set()
+    for _ in range(2000):
+        n = int(rng.integers(3, 9))
+        poly = rng.integers(0, 4, size=(n, 2)).astype(float)  # a 4x4 grid: collinear and shared points abound
+        edges = [(tuple(poly[k]), tuple(poly[(k + 1) % n])) for k in range(n)]
+        expected = not any(
+            _edges_meet(*edges[i], *edges[j]) for i in range(n) for j in range(i + 2, n) if not (i == 0 and j == n - 1)
+        )
+        assert _is_simple(poly) == expected, poly.tolist()
+        verdicts.add(expected)
+    assert verdicts == {True, False}
