@@ -32,7 +32,7 @@ at all), duplicate obstacle ids, polygon geometry and the expected frame.
 No ROS import here: nodes wrap ``encode``'s text in a ``std_msgs/String``.
 """
 
-from .codec import MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, decode, encode
+from .codec import MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, decode, decode_header, encode
 from .convert import from_obstacles, to_scene
 from .schema import schema_path
 from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
@@ -49,6 +49,7 @@ __all__ = [
     "ObstacleMsg",
     "Stamp",
     "decode",
+    "decode_header",
     "encode",
     "from_obstacles",
     "schema_path",

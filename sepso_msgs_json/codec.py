@@ -49,6 +49,21 @@ def decode(text: str | bytes, expected_frame: str | None = None) -> ObstacleArra
     return array
 
 
+def decode_header(text: str | bytes) -> Header:
+    """Only the header of the obstacle array in ``text``, its obstacles left unchecked.
+
+    For observers that file a message by its stamp now and may ``decode`` it
+    later: the schema, version and header get every check ``decode`` makes.
+    """
+    doc = _load(text)
+    if not isinstance(doc, dict):
+        raise ObstacleMessageError("", f"expected an object, got {_kind(doc)}")
+    _check_identity(doc)
+    if "header" not in doc:
+        raise ObstacleMessageError("header", "missing")
+    return _read_header(doc["header"])
+
+
 def encode(array: ObstacleArray) -> str:
     """Compact ASCII JSON of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
     doc = _document(array)

@@ -41,3 +41,16 @@ def test_arrival_is_the_middleware_reception_time_when_the_rmw_gives_one():
     assert arrival_ns({"received_timestamp": 123, "source_timestamp": 100}) == 123
     before = time.time_ns()
     assert before <= arrival_ns({"received_timestamp": 0}) <= time.time_ns()
+
+
+def test_a_record_keeps_the_obstacle_text_and_decodes_it_when_read():
+    import sepso_msgs_json as msgs
+    from sepso_planner.demo.recorder import FrameRecord
+
+    square = msgs.ObstacleMsg("a", ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)), (0.1, 0.0), False)
+    text = msgs.encode(msgs.ObstacleArray(msgs.Header(msgs.Stamp(3, 5), "map"), (square,)))
+    record = FrameRecord((3, 5), start=(0.0, 0.0), goal=(2.0, 2.0), status={"path_published": False})
+    assert record.obstacles is None and not record.complete
+    record = FrameRecord((3, 5), obstacles_json=text, start=(0.0, 0.0), goal=(2.0, 2.0), status={"path_published": False})
+    assert record.complete
+    assert record.obstacles == (square,)

@@ -209,6 +209,27 @@ def test_to_scene_names_an_obstacle_the_engine_refuses():
         msgs.to_scene(msgs.ObstacleArray(msgs.Header(msgs.Stamp(0, 0), "map"), (flat,)), WORLD, 0.0)
 
 
+def test_decode_header_reads_the_header_alone_and_leaves_the_obstacles_unchecked():
+    assert msgs.decode_header(BASE_TEXT) == sample_array().header
+    bad_polygon = variant("obstacles.0.polygon", [[0, 0], [1, 0], [2, 0]])
+    assert msgs.decode_header(bad_polygon).stamp == msgs.Stamp(12, 500_000_000)
+    with pytest.raises(msgs.ObstacleMessageError, match="zero area"):
+        msgs.decode(bad_polygon)
+
+
+@pytest.mark.parametrize(
+    "text, field, reason",
+    [("[]", "", "expected an object"), (variant("header", DELETE), "header", "missing"),
+     (variant("version", 2), "version", "unsupported version"),
+     (variant("header.stamp.nanosec", -1), "header.stamp.nanosec", "outside"), ("{", "", "not JSON")],
+    ids=["array", "no-header", "version", "nanosec", "not-json"],
+)
+def test_decode_header_makes_every_header_check_decode_makes(text, field, reason):
+    with pytest.raises(msgs.ObstacleMessageError) as err:
+        msgs.decode_header(text)
+    assert err.value.field == field and reason in err.value.reason, str(err.value)
+
+
 # --- errors ------------------------------------------------------------------
 
 

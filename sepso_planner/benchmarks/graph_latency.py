@@ -57,7 +57,7 @@ def measure(args, out: Path) -> dict:
             _spin_until(recorder, lambda: recorder.seen - len(warm_up) >= args.frames, args.frames / args.rate * 5 + 60, nodes)
             _spin_for(recorder, 0.5)  # the last plans in flight
             rss_end = rss_mb(planner_pid)
-        records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp not in warm_up and "obstacles" in r.arrived_ns]
+        records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp not in warm_up and r.obstacles_json is not None]
     finally:
         recorder.destroy_node()
         rclpy.try_shutdown()

@@ -10,6 +10,7 @@ reads end-to-end latency off the records.
 
 from __future__ import annotations
 
+import functools
 import time
 from dataclasses import dataclass, field
 from typing import Callable
@@ -35,7 +36,7 @@ class FrameRecord:
     """One frame as the sim published it and the planner answered it."""
 
     stamp: tuple[int, int]
-    obstacles: tuple | None = None  # decoded ObstacleMsg items
+    obstacles_json: str | None = None  # the obstacle message as it came, decoded on first use
     start: tuple[float, float] | None = None
     goal: tuple[float, float] | None = None
     path: np.ndarray | None = None  # (P, 2)
@@ -48,9 +49,18 @@ class FrameRecord:
             return None
         return (self.arrived_ns[name] - (self.stamp[0] * 10**9 + self.stamp[1])) / 1e6
 
+    @functools.cached_property
+    def obstacles(self) -> tuple | None:
+        """The frame's decoded ``ObstacleMsg`` items (None if they never came).
+
+        Decoded here, not on arrival, so that a recorder watching a run does
+        not spend CPU checking polygons while the planner plans on them.
+        """
+        return None if self.obstacles_json is None else sepso_msgs_json.decode(self.obstacles_json).obstacles
+
     @property
     def complete(self) -> bool:
-        if self.status is None or self.obstacles is None or self.start is None or self.goal is None:
+        if self.status is None or self.obstacles_json is None or self.start is None or self.goal is None:
             return False
         return self.path is not None or not self.status.get("path_published", False)
 
@@ -117,10 +127,10 @@ class FrameRecorder(Node):
     def _on_obstacles(self, msg: String, info) -> None:
         arrived_ns = arrival_ns(info)
         try:
-            array = sepso_msgs_json.decode(msg.data)
+            stamp = sepso_msgs_json.decode_header(msg.data).stamp
         except sepso_msgs_json.ObstacleMessageError:
             return  # a test's deliberate garbage; the sim never sends it
-        self._set((array.header.stamp.sec, array.header.stamp.nanosec), arrived_ns, obstacles=tuple(array.obstacles))
+        self._set((stamp.sec, stamp.nanosec), arrived_ns, obstacles_json=msg.data)
 
     def _on_status(self, msg: String, info) -> None:
         arrived_ns = arrival_ns(info)

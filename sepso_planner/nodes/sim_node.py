@@ -191,22 +191,24 @@ class SimNode(Node):
     def _publish_frame(self, header: Header | None = None) -> None:
         """Publish the current frame; a new frame gets a new stamp, a republished one keeps its own.
 
-        What a planner needs goes out first: start and goal (cheap), then the
-        obstacles, so the message a planner plans on arrives last and every
-        subscriber woken by it (each decodes it) finds this process done,
-        not competing with it for the cores.  The markers come after, and only
-        when something (RViz) subscribes: they are pure display, and building
-        them costs about as much as encoding the obstacles.
+        Every message is built (the obstacles encoded) before any goes out, so
+        no subscriber woken by the first one competes with this process for
+        the cores while it still works on the frame.  What a planner needs goes
+        out back to back, start and goal first and the obstacles it plans on
+        last.  The markers come after, and only when something (RViz)
+        subscribes: they are pure display, and building them costs about as
+        much as encoding the obstacles.
         """
         if header is None:
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._p["frame_id"])
             self._frame_header = header
             self._waiting_since = self.get_clock().now()
         (sx, sy), (gx, gy) = self._sim.start_goal()
+        array = self._obstacle_array(header)
+        obstacles = String(data=sepso_msgs_json.encode(array))
         self._pub_start.publish(pose_stamped(sx, sy, header))
         self._pub_goal.publish(pose_stamped(gx, gy, header))
-        array = self._obstacle_array(header)
-        self._pub_obstacles.publish(String(data=sepso_msgs_json.encode(array)))
+        self._pub_obstacles.publish(obstacles)
         if self._pub_markers.get_subscription_count() > 0:
             self._pub_markers.publish(obstacle_markers(array.obstacles, header))
 
