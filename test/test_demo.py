@@ -54,3 +54,5 @@ def test_a_record_keeps_the_obstacle_text_and_decodes_it_when_read():
     record = FrameRecord((3, 5), obstacles_json=text, start=(0.0, 0.0), goal=(2.0, 2.0), status={"path_published": False})
     assert record.complete
     assert record.obstacles == (square,)
+    unposed = FrameRecord((3, 5), obstacles_json=text, status={"path_published": False}, poses_recorded=False)
+    assert unposed.complete  # a recorder told not to record start and goal does not wait for them

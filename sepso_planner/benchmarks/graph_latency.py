@@ -47,7 +47,7 @@ def measure(args, out: Path) -> dict:
     }
     params = processes.write_params_file(out / "params.yaml", overrides)
     rclpy.init(args=[])
-    recorder = FrameRecorder(name="latency_probe")
+    recorder = FrameRecorder(name="latency_probe", poses=False)
     try:
         with processes.NodeProcesses(params, out / "logs", domain) as nodes:
             planner_pid = nodes.procs["planner"].pid

@@ -42,6 +42,7 @@ class FrameRecord:
     path: np.ndarray | None = None  # (P, 2)
     status: dict | None = None
     arrived_ns: dict[str, int] = field(default_factory=dict)  # field name -> first arrival, ns since the epoch
+    poses_recorded: bool = True  # whether start and goal are recorded (and so needed to complete the frame)
 
     def latency_ms(self, name: str = "path") -> float | None:
         """Time from the frame's stamp to the first arrival of ``name`` here, ms (None if it never came)."""
@@ -60,7 +61,9 @@ class FrameRecord:
 
     @property
     def complete(self) -> bool:
-        if self.status is None or self.obstacles_json is None or self.start is None or self.goal is None:
+        if self.status is None or self.obstacles_json is None:
+            return False
+        if self.poses_recorded and (self.start is None or self.goal is None):
             return False
         return self.path is not None or not self.status.get("path_published", False)
 
@@ -74,16 +77,20 @@ def arrival_ns(info) -> int:
 class FrameRecorder(Node):
     """Subscribes to a run's topics and hands each completed frame to ``on_frame``."""
 
-    def __init__(self, on_frame: Callable[[FrameRecord], None] | None = None, name: str = "recorder", **kwargs):
+    def __init__(self, on_frame: Callable[[FrameRecord], None] | None = None, name: str = "recorder",
+                 poses: bool = True, **kwargs):
+        """``poses=False`` leaves start and goal unrecorded: fewer wake-ups while the planner works (a benchmark)."""
         super().__init__(name, **kwargs)
+        self._poses = poses
         self._frames: dict[tuple[int, int], FrameRecord] = {}
         self._on_frame = on_frame or (lambda record: None)
         self.completed: list[FrameRecord] = []
         self.lifecycle: list[dict] = []  # planner statuses that close no frame (WARMING_UP, READY, ...)
         self._answered = False  # a final plan_status has arrived
         self.create_subscription(String, "obstacles", self._on_obstacles, RECORD_QOS)
-        self.create_subscription(PoseStamped, "start", self._storing("start", pose_xy), RECORD_QOS)
-        self.create_subscription(PoseStamped, "goal", self._storing("goal", pose_xy), RECORD_QOS)
+        if poses:
+            self.create_subscription(PoseStamped, "start", self._storing("start", pose_xy), RECORD_QOS)
+            self.create_subscription(PoseStamped, "goal", self._storing("goal", pose_xy), RECORD_QOS)
         self.create_subscription(Path, "plan", self._storing("path", path_points), RECORD_QOS)
         self.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
 
@@ -108,7 +115,7 @@ class FrameRecorder(Node):
 
     def _record(self, stamp) -> FrameRecord:
         key = stamp if isinstance(stamp, tuple) else stamp_tuple(stamp)
-        return self._frames.setdefault(key, FrameRecord(key))
+        return self._frames.setdefault(key, FrameRecord(key, poses_recorded=self._poses))
 
     def _storing(self, name: str, read: Callable) -> Callable:
         """A callback for a stamped message: ``read(msg)`` becomes the field ``name`` of the message's frame."""
