@@ -247,7 +247,15 @@ def _vector(value, field: str) -> tuple[float, float]:
 
 def _polygon(value, field: str) -> tuple[tuple[float, float], ...]:
     _check_list(value, field, 3, MAX_VERTICES, "vertices")
-    return tuple(_vector(p, f"{field}[{k}]") for k, p in enumerate(value))
+    if all(_is_plain_vector(p) for p in value):  # the common case, without naming every coordinate
+        return tuple((float(x), float(y)) for x, y in value)
+    return tuple(_vector(p, f"{field}[{k}]") for k, p in enumerate(value))  # raises, naming the first bad one
+
+
+def _is_plain_vector(value) -> bool:
+    """Whether ``_vector`` accepts ``value`` at a glance: two plain numbers in range (NaN never is)."""
+    return type(value) is list and len(value) == 2 and all(
+        type(v) in (int, float) and -MAX_COORDINATE <= v <= MAX_COORDINATE for v in value)
 
 
 def _boolean(value, field: str) -> bool:

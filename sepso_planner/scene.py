@@ -78,10 +78,18 @@ class Obstacle:
         )
 
 
-def signed_area(polygon: np.ndarray) -> float:
-    """Shoelace area of a polygon ``(n, 2)``; positive when counter-clockwise."""
-    x, y = polygon[:, 0], polygon[:, 1]
-    return 0.5 * float(np.dot(x[:-1], y[1:]) - np.dot(x[1:], y[:-1]) + x[-1] * y[0] - x[0] * y[-1])
+def signed_area(polygon: Sequence[tuple[float, float]]) -> float:
+    """Shoelace area of a polygon given as ``(x, y)`` pairs; positive when counter-clockwise.
+
+    Plain Python: obstacles are small polygons checked on every frame, and
+    for them this is several times cheaper than converting to numpy.
+    """
+    total = 0.0
+    (px, py) = polygon[-1]
+    for x, y in polygon:
+        total += px * y - x * py
+        px, py = x, y
+    return 0.5 * total
 
 
 def _is_strictly_convex(poly: tuple[tuple[float, float], ...]) -> bool:
@@ -148,10 +156,9 @@ def _validate_obstacle(obs: Obstacle) -> None:
         raise ValueError(f"{where}: non-finite coordinate or velocity")
     if max(abs(v) for v in values) > MAX_COORDINATE:
         raise ValueError(f"{where}: coordinate or velocity beyond {MAX_COORDINATE}")
-    poly = np.asarray(obs.polygon, dtype=np.float64)
-    if abs(signed_area(poly)) < MIN_AREA:
+    if abs(signed_area(obs.polygon)) < MIN_AREA:
         raise ValueError(f"{where}: polygon has zero area")
-    if not (_is_strictly_convex(obs.polygon) or _is_simple(poly)):
+    if not (_is_strictly_convex(obs.polygon) or _is_simple(np.asarray(obs.polygon, dtype=np.float64))):
         raise ValueError(f"{where}: polygon edges cross each other (not a simple polygon)")
 
 
@@ -211,7 +218,7 @@ class Scene:
             if moving_only and obs.velocity == (0.0, 0.0):
                 continue
             poly = np.asarray(obs.polygon, dtype=np.float64)
-            if signed_area(poly) < 0:
+            if signed_area(obs.polygon) < 0:
                 poly = poly[::-1]
             starts.append(poly)
             ends.append(np.concatenate([poly[1:], poly[:1]]))

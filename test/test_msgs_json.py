@@ -409,3 +409,10 @@ def test_a_decoded_scene_reuses_the_obstacles_decode_checked(monkeypatch):
     built = msgs.to_scene(array, (0.0, 0.0, 4.0, 4.0), 0.0)
     assert checks == [] and [o.id for o in built.obstacles] == ["box"]
     assert array.obstacles[0] == box  # the kept engine obstacle plays no part in equality
+
+
+@settings(max_examples=500, deadline=None, derandomize=True, database=None)
+@given(st.lists(JUNK_SCALARS | st.floats(-2e5, 2e5), min_size=0, max_size=3) | JUNK)
+def test_the_quick_vertex_check_accepts_only_what_the_full_check_accepts(value):
+    if codec._is_plain_vector(value):
+        assert codec._vector(value, "v") == (float(value[0]), float(value[1]))
