@@ -87,6 +87,11 @@ def summarise(records: list, rss_start: float, rss_end: float) -> dict:
     planned = [r for r in records if r.status is not None]
     latency = np.array([r.latency_ms("path") for r in planned if r.path is not None])
     plan_ms = np.array([r.status["plan_time_ms"] for r in planned if "plan_time_ms" in r.status])
+    # Per frame, latency less that frame's own plan time: transport, decoding, and any wait behind
+    # the previous plan.  Its p99 is steadier than the difference of the two p99s when about 1 % of
+    # plans are long ones (AT waiting out its window), which put both p99s on a knife edge.
+    overhead = np.array([r.latency_ms("path") - r.status["plan_time_ms"] for r in planned
+                         if r.path is not None and "plan_time_ms" in r.status])
     free = [r.status.get("collision_free", False) for r in planned]
     return {
         "frames": len(records),
@@ -96,6 +101,8 @@ def summarise(records: list, rss_start: float, rss_end: float) -> dict:
         "latency_ms_p99": float(np.percentile(latency, 99)) if latency.size else float("nan"),
         "plan_ms_mean": float(plan_ms.mean()) if plan_ms.size else float("nan"),
         "plan_ms_p99": float(np.percentile(plan_ms, 99)) if plan_ms.size else float("nan"),
+        "overhead_ms_mean": float(overhead.mean()) if overhead.size else float("nan"),
+        "overhead_ms_p99": float(np.percentile(overhead, 99)) if overhead.size else float("nan"),
         "collision_free_ratio": float(np.mean(free)) if free else float("nan"),
         "rss_mb_start": rss_start,
         "rss_mb_end": rss_end,
@@ -107,6 +114,7 @@ def format_table(row: dict) -> str:
         "frames": "sim frames (after warm-up)", "frames_planned": "frames planned", "frames_skipped": "frames skipped",
         "latency_ms_mean": "latency mean, ms (stamp -> plan received)", "latency_ms_p99": "latency p99, ms",
         "plan_ms_mean": "plan time mean, ms", "plan_ms_p99": "plan time p99, ms",
+        "overhead_ms_mean": "latency - own plan time, mean, ms", "overhead_ms_p99": "latency - own plan time, p99, ms",
         "collision_free_ratio": "collision-free ratio", "rss_mb_start": "planner RSS at start, MiB",
         "rss_mb_end": "planner RSS at end, MiB",
     }

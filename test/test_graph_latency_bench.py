@@ -1,0 +1,43 @@
+"""graph_latency's figures from recorded frames: the keys the issue names, and what each one means."""
+
+import json
+
+import numpy as np
+import pytest
+
+from sepso_planner.benchmarks import graph_latency
+from sepso_planner.demo.recorder import FrameRecord
+
+REQUIRED = {"frames", "frames_planned", "frames_skipped", "latency_ms_mean", "latency_ms_p99", "plan_ms_p99",
+            "collision_free_ratio", "rss_mb_start", "rss_mb_end"}
+
+
+def frame(k: int, plan_ms: float | None, latency_ms: float = 0.0) -> FrameRecord:
+    """Frame ``k`` (stamped k seconds), answered after ``latency_ms`` with a plan of ``plan_ms``, or skipped."""
+    record = FrameRecord((k, 0), obstacles_json="{}", poses_recorded=False)
+    record.arrived_ns["obstacles_json"] = k * 10**9
+    if plan_ms is not None:
+        record.status = {"plan_time_ms": plan_ms, "collision_free": True, "path_published": True}
+        record.path = np.zeros((2, 2))
+        record.arrived_ns["path"] = k * 10**9 + int(latency_ms * 1e6)
+    return record
+
+
+def test_latency_is_stamp_to_path_and_overhead_is_latency_less_the_frames_own_plan_time():
+    records = [frame(k, 10.0 + k, latency_ms=14.0 + k) for k in range(100)] + [frame(100, None)]
+    row = graph_latency.summarise(records, 400.0, 401.0)
+    assert REQUIRED <= set(row)
+    assert (row["frames"], row["frames_planned"], row["frames_skipped"]) == (101, 100, 1)
+    assert row["latency_ms_mean"] == pytest.approx(14.0 + 49.5, abs=1e-3)
+    assert row["plan_ms_p99"] == pytest.approx(np.percentile(10.0 + np.arange(100), 99))
+    assert row["overhead_ms_mean"] == pytest.approx(4.0, abs=1e-3)
+    assert row["overhead_ms_p99"] == pytest.approx(4.0, abs=1e-3)
+    assert row["collision_free_ratio"] == 1.0 and (row["rss_mb_start"], row["rss_mb_end"]) == (400.0, 401.0)
+    json.dumps(row, allow_nan=False)
+    assert "latency - own plan time" in graph_latency.format_table(row)
+
+
+def test_a_frame_queued_behind_a_long_plan_shows_as_overhead():
+    records = [frame(0, 40.0, latency_ms=44.0), frame(1, 10.0, latency_ms=25.0)]  # waited 11 ms for the core
+    row = graph_latency.summarise(records, 0.0, 0.0)
+    assert row["overhead_ms_mean"] == pytest.approx((4.0 + 15.0) / 2, abs=1e-3)
