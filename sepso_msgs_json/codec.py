@@ -55,10 +55,7 @@ def decode_header(text: str | bytes) -> Header:
     For observers that file a message by its stamp now and may ``decode`` it
     later: the schema, version and header get every check ``decode`` makes.
     """
-    doc = _load(text)
-    if not isinstance(doc, dict):
-        raise ObstacleMessageError("", f"expected an object, got {_kind(doc)}")
-    _check_identity(doc)
+    doc = _identified(_load(text))
     if "header" not in doc:
         raise ObstacleMessageError("header", "missing")
     return _read_header(doc["header"])
@@ -134,11 +131,16 @@ def _unique_keys(pairs: list) -> dict:
 
 
 def _read_array(doc) -> ObstacleArray:
+    _fields(_identified(doc), "", ROOT_FIELDS)
+    return ObstacleArray(_read_header(doc["header"]), _read_obstacles(doc["obstacles"]))
+
+
+def _identified(doc) -> dict:
+    """``doc``, once it is an object naming this schema and version."""
     if not isinstance(doc, dict):
         raise ObstacleMessageError("", f"expected an object, got {_kind(doc)}")
     _check_identity(doc)
-    _fields(doc, "", ROOT_FIELDS)
-    return ObstacleArray(_read_header(doc["header"]), _read_obstacles(doc["obstacles"]))
+    return doc
 
 
 def _check_identity(doc: dict) -> None:

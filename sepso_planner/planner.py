@@ -264,9 +264,10 @@ class Planner:
         )
         paths, counts, scores = done.paths, done.counts, done.lengths  # (C, P, 2), (C,), (C,)
         if problem.prediction is not None:
+            c = raw.shape[0]
             paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem, radius, self._kernel)])
-            px, py = to_lanes(paths)  # (P, 2C)
-            scores = torch.cat([scores, path_length_lanes(*to_lanes(raw))])
+            px, py = to_lanes(paths)  # (P, 2C): the polished, then the raw
+            scores = torch.cat([scores, path_length_lanes(px[:, c:], py[:, c:])])
             scores = scores + prediction_penalty(px, py, problem.prediction, self.config.beta, radius)
         scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,) or (2C,)
         pick = scores.argmin().view(1)

@@ -80,10 +80,7 @@ class DynamicScene:
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The obstacles at the current time."""
-        return tuple(
-            Obstacle(oid, tuple(map(tuple, poly)), tuple(vel), bool(st))
-            for oid, poly, vel, st in zip(self._ids, self._polygons, self._velocity, self._static)
-        )
+        return tuple(Obstacle(*state) for state in self.obstacle_states())
 
     def obstacle_states(self) -> tuple[tuple[str, tuple[tuple[float, float], ...], tuple[float, float], bool], ...]:
         """The obstacles at the current time as plain ``(id, polygon, velocity, static)`` values, not re-checked.
