@@ -31,6 +31,7 @@ class PlannerConfig:
     truncation_window: int = 20  # AT: TW
     delta: float = 0.10  # AT: std threshold on the best fitness, metres
     min_iterations: int = 5  # AT never stops before this many (0.2·TW + 1 as in the authors' code)
+    time_budget_s: float = 0.0  # stop once a free path is known and this long has passed (0: off, the paper's)
     alpha: float = 0.30  # penalty weight, metres
     beta: float = 4.0  # penalty exponent
     use_pi: bool = True
@@ -61,6 +62,7 @@ class PlannerConfig:
         _check_range("gamma", self.gamma, 0.0, 1.0)
         _check_range("pi_interval", self.pi_interval, 0.0, 10.0)
         _check_range("delta", self.delta, 0.0, math.inf)
+        _check_range("time_budget_s", self.time_budget_s, 0.0, 3600.0)
         _check_range("alpha", self.alpha, 0.0, math.inf)
         _check_range("beta", self.beta, 0.0, 16.0)
         _check_range("prediction_horizon_s", self.prediction_horizon_s, 0.0, 600.0)

@@ -5,6 +5,9 @@ the previous best path for PI (a fraction γ of every group is seeded around
 it; the first call, or one after ``reset()``, seeds around the straight line).
 AT stops a plan once the best fitness has varied by less than δ (standard
 deviation over the last TW iterations) and the best path is collision-free.
+With a time budget the plan also stops once a collision-free path is known
+and the budget has run out (an anytime planner's deadline: a frame that AT
+would take 25 iterations to settle no longer holds up the next one).
 Whatever stops it, the answer is the best collision-free path seen, if any,
 polished (:mod:`sepso_planner.refine`) together with the group bests: the
 shortest polished candidate that passes the exact check is returned.  With
@@ -30,7 +33,7 @@ from .hyperparams import HyperParams
 from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty
 from .scene import Scene, edge_capacity_for
 from .refine import polish
-from .status import PlanResult, PlanStatus
+from .status import PlanResult, PlanStatus, StopReason
 
 
 class FreeBest(NamedTuple):
@@ -115,8 +118,9 @@ class Planner:
         params = swarm.group_params(self.hyper, lower, upper)
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
-        state, best, iterations, truncated = self._run(state, best, problem, params, lower, upper, scene.robot_radius)
-        return self._result(state, best, problem, scene, iterations, truncated, t0)
+        deadline = t0 + self.config.time_budget_s if self.config.time_budget_s > 0 else math.inf
+        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius, deadline)
+        return self._result(state, best, problem, scene, iterations, reason, t0)
 
     # -- internals -------------------------------------------------------
 
@@ -193,7 +197,8 @@ class Planner:
             x[:, 0, 0] = c[:, 0, 0].clamp(lower, upper)  # the prior path itself competes too
         return x, v
 
-    def _run(self, state, best, problem, params, lower, upper, radius):
+    def _run(self, state, best, problem, params, lower, upper, radius, deadline: float):
+        """Iterate until AT, the time budget (``deadline``, a ``perf_counter`` time) or the iteration budget stops it."""
         cfg = self.config
         budget = cfg.iteration_budget
         history: deque[float] = deque(maxlen=cfg.truncation_window)
@@ -206,10 +211,12 @@ class Planner:
             tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
             history.append(tbest_f)
             if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
-                return state, best, k + 1, True
-        return state, best, budget, False
+                return state, best, k + 1, StopReason.AUTO_TRUNCATION
+            if free_f < math.inf and time.perf_counter() >= deadline:
+                return state, best, k + 1, StopReason.TIME_BUDGET
+        return state, best, budget, StopReason.MAX_ITERATIONS
 
-    def _result(self, state, best, problem, scene, iterations, truncated, t0) -> PlanResult:
+    def _result(self, state, best, problem, scene, iterations, reason, t0) -> PlanResult:
         radius = scene.robot_radius
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
@@ -229,7 +236,7 @@ class Planner:
         message = "" if free else f"no collision-free path found in {iterations} iterations"
         return PlanResult(
             status=status, waypoints=full, length=length, fitness=fitness, iterations=iterations,
-            collision_free=free, truncated=truncated, predicted_contacts=predicted,
+            collision_free=free, stop_reason=reason, predicted_contacts=predicted,
             elapsed_s=time.perf_counter() - t0, message=message,
         )
 

@@ -8,6 +8,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+class StopReason(str, enum.Enum):
+    """What ended a plan's iterations (the JSON status carries the value)."""
+
+    AUTO_TRUNCATION = "auto_truncation"  # AT: the best fitness settled on a collision-free path
+    TIME_BUDGET = "time_budget"  # a collision-free path was known when the time budget ran out
+    MAX_ITERATIONS = "max_iterations"  # the iteration budget was used up
+    NOT_RUN = "not_run"  # the request was refused before any iteration
+
+
 class PlanStatus(enum.IntEnum):
     """Why a plan is what it is (numbered, like Nav2's planner error codes)."""
 
@@ -32,7 +41,7 @@ class PlanResult:
     fitness: float = float("nan")
     iterations: int = 0
     collision_free: bool = False
-    truncated: bool = False
+    stop_reason: StopReason = StopReason.NOT_RUN
     predicted_contacts: int = 0  # Q_p of the answer (moving-obstacle prediction; 0 when it is off)
     elapsed_s: float = 0.0
     message: str = ""
@@ -40,3 +49,8 @@ class PlanResult:
     @property
     def ok(self) -> bool:
         return self.status == PlanStatus.OK
+
+    @property
+    def truncated(self) -> bool:
+        """Whether the iterations stopped before the iteration budget (AT or the time budget)."""
+        return self.stop_reason in (StopReason.AUTO_TRUNCATION, StopReason.TIME_BUDGET)

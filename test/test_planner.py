@@ -11,7 +11,7 @@ from sepso_planner import hyperparams
 from sepso_planner.config import PlannerConfig
 from sepso_planner.planner import Planner
 from sepso_planner.scene import Bounds, Obstacle, Scene
-from sepso_planner.status import PlanStatus
+from sepso_planner.status import PlanStatus, StopReason
 
 BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
 WALL = Obstacle("wall", ((1.8, 0.0), (2.2, 0.0), (2.2, 3.0), (1.8, 3.0)))  # gap at the top
@@ -96,7 +96,36 @@ def test_auto_truncation_stops_early_and_only_on_a_free_path():
     on = planner(SMALL.with_changes(use_at=True)).plan(scene, (0.5, 0.5), (3.5, 3.5))
     off = planner(SMALL.with_changes(use_at=False)).plan(scene, (0.5, 0.5), (3.5, 3.5))
     assert on.truncated and on.collision_free and on.iterations < SMALL.with_changes(use_at=True).iteration_budget
+    assert on.stop_reason == StopReason.AUTO_TRUNCATION
     assert not off.truncated and off.iterations == SMALL.with_changes(use_at=False).iteration_budget
+    assert off.stop_reason == StopReason.MAX_ITERATIONS
+
+
+def test_a_spent_time_budget_stops_at_the_first_free_path_and_never_before_one():
+    """A budget already spent when the search starts reduces the deadline to "stop once a free path is known"."""
+    scene = Scene((U_CUP,), BOUNDS, 0.05)
+    start, goal = (2.0, 1.8), (2.0, 0.5)  # out of the cup: hard for the first iterations
+    at_only = planner().plan(scene, start, goal)
+    spent = planner(SMALL.with_changes(time_budget_s=1e-9)).plan(scene, start, goal)
+    assert at_only.stop_reason == StopReason.AUTO_TRUNCATION
+    assert spent.stop_reason == StopReason.TIME_BUDGET and spent.truncated
+    assert spent.collision_free and not truly_collides(spent.waypoints, scene.obstacles, 0.05)
+    assert 1 < spent.iterations < at_only.iterations  # no free path in the first iteration: it went on
+
+
+def test_a_time_budget_without_a_free_path_runs_to_the_iteration_budget():
+    barrier = Obstacle("barrier", ((1.8, -1.0), (2.2, -1.0), (2.2, 5.0), (1.8, 5.0)))
+    result = planner(SMALL.with_changes(time_budget_s=1e-9)).plan(Scene((barrier,), BOUNDS), (0.5, 2.0), (3.5, 2.0))
+    assert result.stop_reason == StopReason.MAX_ITERATIONS and not result.truncated
+    assert result.iterations == SMALL.iteration_budget
+
+
+def test_a_time_budget_that_is_never_reached_changes_nothing():
+    scene = Scene((U_CUP,), BOUNDS, 0.05)
+    plain = planner().plan(scene, (2.0, 1.8), (2.0, 0.5))
+    roomy = planner(SMALL.with_changes(time_budget_s=3600.0)).plan(scene, (2.0, 1.8), (2.0, 0.5))
+    np.testing.assert_array_equal(plain.waypoints, roomy.waypoints)
+    assert (plain.iterations, plain.stop_reason) == (roomy.iterations, roomy.stop_reason)
 
 
 def test_priori_initialisation_makes_the_next_frame_cheaper():

@@ -101,6 +101,7 @@ def test_a_frame_gets_a_stamped_path_from_start_to_goal_and_a_status(graph):
     assert 2 * math.atan2(q.z, q.w) == pytest.approx(heading, abs=1e-6)
     assert status["iterations"] > 0 and status["plan_time_ms"] > 0 and status["length_m"] > 4.2
     assert status["predicted_contacts"] == 0  # prediction is off by default
+    assert status["stop_reason"] in ("auto_truncation", "time_budget") and status["truncated"]
 
 
 def test_diagnostics_report_rate_and_plan_times(graph):

@@ -23,3 +23,10 @@ def test_prediction_parameters_reach_the_engine_and_rebuild_it():
 def test_bad_prediction_values_are_refused_with_a_reason(name, value):
     with pytest.raises(ValueError, match=name):
         planner_params.validate({**DEFAULTS, name: value})
+
+
+def test_the_time_budget_reaches_the_engine_without_a_rebuild_and_is_bounded():
+    assert planner_params.engine_config({**DEFAULTS, "time_budget_s": 0.05}).time_budget_s == 0.05
+    assert "time_budget_s" not in planner_params.REBUILD
+    with pytest.raises(ValueError, match="time_budget_s"):
+        planner_params.validate({**DEFAULTS, "time_budget_s": -0.01})

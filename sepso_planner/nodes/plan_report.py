@@ -59,6 +59,7 @@ def result_document(result: PlanResult, stamp: tuple[int, int], published: bool)
         length_m=_finite_or_none(result.length),
         collision_free=result.collision_free,
         truncated=result.truncated,
+        stop_reason=result.stop_reason.value,
         predicted_contacts=result.predicted_contacts,
         path_published=published,
     )
