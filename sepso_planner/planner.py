@@ -6,8 +6,9 @@ it; the first call, or one after ``reset()``, seeds around the straight line).
 AT stops a plan once the best fitness has varied by less than δ (standard
 deviation over the last TW iterations) and the best path is collision-free.
 With a time budget the plan also stops once a collision-free path is known
-and the budget has run out (an anytime planner's deadline: a frame that AT
-would take 25 iterations to settle no longer holds up the next one).
+and one more iteration plus the final polish would overrun it (an anytime
+planner's deadline: a frame that AT would take 25 iterations to settle no
+longer holds up the next one).
 Whatever stops it, the answer is the best collision-free path seen, if any,
 polished (:mod:`sepso_planner.refine`) together with the group bests: the
 shortest polished candidate that passes the exact check is returned.  With
@@ -85,6 +86,7 @@ class Planner:
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
+        self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget keeps it free
 
     def reset(self, seed: int | None = None) -> None:
         """Forget the previous path (the next plan seeds PI around the straight line); reseed if ``seed`` is given."""
@@ -103,6 +105,7 @@ class Planner:
             line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
             self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
         self.reset()
+        self._finish_s = 0.0  # it timed the polish's compilation, not a plan's finish
         return time.perf_counter() - t0
 
     def plan(self, scene: Scene, start, goal) -> PlanResult:
@@ -120,7 +123,10 @@ class Planner:
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         deadline = t0 + self.config.time_budget_s if self.config.time_budget_s > 0 else math.inf
         state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius, deadline)
-        return self._result(state, best, problem, scene, iterations, reason, t0)
+        finish_t0 = time.perf_counter()
+        result = self._result(state, best, problem, scene, iterations, reason, t0)
+        self._finish_s = time.perf_counter() - finish_t0
+        return result
 
     # -- internals -------------------------------------------------------
 
@@ -198,8 +204,14 @@ class Planner:
         return x, v
 
     def _run(self, state, best, problem, params, lower, upper, radius, deadline: float):
-        """Iterate until AT, the time budget (``deadline``, a ``perf_counter`` time) or the iteration budget stops it."""
+        """Iterate until AT, the time budget or the iteration budget stops it.
+
+        With a free path known, the budget stops the search once another
+        iteration (as long as the last one) and the finish (as long as the
+        last plan's) would end past ``deadline``, a ``perf_counter`` time.
+        """
         cfg = self.config
+        last = time.perf_counter()
         budget = cfg.iteration_budget
         history: deque[float] = deque(maxlen=cfg.truncation_window)
         for k in range(budget):
@@ -212,8 +224,11 @@ class Planner:
             history.append(tbest_f)
             if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
                 return state, best, k + 1, StopReason.AUTO_TRUNCATION
-            if free_f < math.inf and time.perf_counter() >= deadline:
+            now = time.perf_counter()
+            next_end = now + (now - last) + self._finish_s  # when another iteration and the finish would be done
+            if free_f < math.inf and next_end >= deadline:
                 return state, best, k + 1, StopReason.TIME_BUDGET
+            last = now
         return state, best, budget, StopReason.MAX_ITERATIONS
 
     def _result(self, state, best, problem, scene, iterations, reason, t0) -> PlanResult:

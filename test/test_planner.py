@@ -1,6 +1,8 @@
 """The planner answers each frame with a collision-free path, a clear status, and repeatable results."""
 
+import itertools
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -9,6 +11,7 @@ from shapely.geometry import LineString, Polygon
 
 from sepso_planner import hyperparams
 from sepso_planner.config import PlannerConfig
+from sepso_planner import planner as planner_module
 from sepso_planner.planner import Planner
 from sepso_planner.scene import Bounds, Obstacle, Scene
 from sepso_planner.status import PlanStatus, StopReason
@@ -118,6 +121,17 @@ def test_a_time_budget_without_a_free_path_runs_to_the_iteration_budget():
     result = planner(SMALL.with_changes(time_budget_s=1e-9)).plan(Scene((barrier,), BOUNDS), (0.5, 2.0), (3.5, 2.0))
     assert result.stop_reason == StopReason.MAX_ITERATIONS and not result.truncated
     assert result.iterations == SMALL.iteration_budget
+
+
+def test_a_time_budget_leaves_room_for_the_finish_it_timed_on_the_last_plan(monkeypatch):
+    """On a clock that ticks 1 ms per reading, every plan after the first ends within its 12 ms."""
+    ticks = itertools.count()
+    monkeypatch.setattr(planner_module, "time", SimpleNamespace(perf_counter=lambda: next(ticks) * 1e-3))
+    p = planner(SMALL.with_changes(use_at=False, time_budget_s=0.012))
+    results = [p.plan(Scene((WALL,), BOUNDS, 0.05), (1.0, 0.5), (3.0, 0.5)) for _ in range(3)]
+    assert all(r.stop_reason == StopReason.TIME_BUDGET and r.collision_free for r in results)
+    assert results[0].elapsed_s > 0.012  # nothing timed yet: the finish overruns
+    assert all(r.elapsed_s <= 0.012 + 1e-9 for r in results[1:])
 
 
 def test_a_time_budget_that_is_never_reached_changes_nothing():
