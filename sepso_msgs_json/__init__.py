@@ -29,10 +29,15 @@ The JSON Schema (``schema_path()``) states all of this except what JSON Schema
 cannot: the size limit, repeated object keys, NaN/Infinity literals (not JSON
 at all), duplicate obstacle ids, polygon geometry and the expected frame.
 
-No ROS import here: nodes wrap ``encode``'s text in a ``std_msgs/String``.
+No ROS import here: nodes wrap ``encode``'s text in a ``std_msgs/String``.  A
+publisher that wants its stamp to mark the moment of publishing checks the
+obstacles first (``prepare``) and stamps them after (``encode_prepared``).
 """
 
-from .codec import MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, decode, decode_header, encode
+from .codec import (
+    MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, PreparedObstacles, decode, decode_header, encode,
+    encode_prepared, prepare,
+)
 from .convert import from_obstacles, to_scene
 from .schema import schema_path
 from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
@@ -47,11 +52,14 @@ __all__ = [
     "ObstacleArray",
     "ObstacleMessageError",
     "ObstacleMsg",
+    "PreparedObstacles",
     "Stamp",
     "decode",
     "decode_header",
     "encode",
+    "encode_prepared",
     "from_obstacles",
+    "prepare",
     "schema_path",
     "to_scene",
 ]

@@ -12,7 +12,7 @@ import json
 import math
 import re
 import reprlib
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from sepso_planner import scene
 
@@ -38,6 +38,7 @@ STAMP_FIELDS = ("sec", "nanosec")
 OBSTACLE_FIELDS = ("id", "polygon", "velocity", "static")
 
 _short = reprlib.repr  # bounded, for values quoted in messages
+_COMPACT = (",", ":")
 
 
 def decode(text: str | bytes, expected_frame: str | None = None) -> ObstacleArray:
@@ -61,27 +62,46 @@ def decode_header(text: str | bytes) -> Header:
     return _read_header(doc["header"])
 
 
-def encode(array: ObstacleArray) -> str:
-    """Compact ASCII JSON of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
-    doc = _document(array)
-    _read_array(doc)
-    text = json.dumps(doc, allow_nan=False, separators=(",", ":"))
+@dataclass(frozen=True)
+class PreparedObstacles:
+    """Obstacles checked and serialised once, waiting for the header that stamps them."""
+
+    obstacles: tuple[ObstacleMsg, ...]
+    json: str  # the document's "obstacles" array
+
+
+def prepare(obstacles: tuple[ObstacleMsg, ...]) -> PreparedObstacles:
+    """Check ``obstacles`` as ``decode`` would and serialise them; raises ``ObstacleMessageError``.
+
+    A publisher can do this before it takes the stamp, so the stamp marks the
+    moment the message goes out rather than the start of the checks.
+    """
+    items = [_obstacle_document(o) for o in obstacles]
+    _read_obstacles(items)
+    return PreparedObstacles(tuple(obstacles), json.dumps(items, allow_nan=False, separators=_COMPACT))
+
+
+def encode_prepared(header: Header, prepared: PreparedObstacles) -> str:
+    """The document of ``prepared`` under ``header``: the same text ``encode`` gives for that array."""
+    header_doc = _header_document(header)
+    _read_header(header_doc)
+    text = (f'{{"schema":{json.dumps(SCHEMA_NAME)},"version":{VERSION},'
+            f'"header":{json.dumps(header_doc, separators=_COMPACT)},"obstacles":{prepared.json}}}')
     _check_size(len(text))
     return text
 
 
-def _document(array: ObstacleArray) -> dict:
-    """``array`` as JSON data."""
-    stamp = array.header.stamp
-    return {
-        "schema": SCHEMA_NAME,
-        "version": VERSION,
-        "header": {"stamp": {"sec": stamp.sec, "nanosec": stamp.nanosec}, "frame_id": array.header.frame_id},
-        "obstacles": [
-            {"id": o.id, "polygon": [list(p) for p in o.polygon], "velocity": list(o.velocity), "static": o.static}
-            for o in array.obstacles
-        ],
-    }
+def encode(array: ObstacleArray) -> str:
+    """Compact ASCII JSON of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
+    return encode_prepared(array.header, prepare(array.obstacles))
+
+
+def _header_document(header: Header) -> dict:
+    return {"stamp": {"sec": header.stamp.sec, "nanosec": header.stamp.nanosec}, "frame_id": header.frame_id}
+
+
+def _obstacle_document(o: ObstacleMsg) -> dict:
+    return {"id": o.id, "polygon": [list(p) for p in o.polygon], "velocity": list(o.velocity), "static": o.static}
 
 
 # --- text to JSON data -------------------------------------------------------

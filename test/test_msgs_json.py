@@ -203,6 +203,24 @@ def test_encode_refuses_what_decode_would_refuse():
     assert err.value.field == "obstacles[0].polygon[1][0]"
 
 
+def test_obstacles_prepared_before_their_stamp_encode_to_the_same_document():
+    array = sample_array()
+    prepared = msgs.prepare(array.obstacles)
+    assert msgs.encode_prepared(array.header, prepared) == msgs.encode(array)
+    later = msgs.Header(msgs.Stamp(13, 0), "map")  # one preparation, any stamp
+    assert msgs.decode(msgs.encode_prepared(later, prepared)) == msgs.ObstacleArray(later, array.obstacles)
+
+
+def test_prepare_and_encode_prepared_refuse_what_decode_would_refuse():
+    crossed = msgs.ObstacleMsg("bow", ((0.0, 0.0), (3.0, 0.0), (0.0, 2.0), (1.0, 3.0)), (0.0, 0.0), False)
+    with pytest.raises(msgs.ObstacleMessageError, match="edges cross") as err:
+        msgs.prepare((sample_array().obstacles[0], crossed))
+    assert err.value.field == "obstacles[1].polygon"
+    with pytest.raises(msgs.ObstacleMessageError) as err:
+        msgs.encode_prepared(msgs.Header(msgs.Stamp(0, 0), "map frame"), msgs.prepare(()))
+    assert err.value.field == "header.frame_id"
+
+
 def test_to_scene_names_an_obstacle_the_engine_refuses():
     flat = msgs.ObstacleMsg("flat", ((0.0, 0.0), (1.0, 0.0), (2.0, 0.0)), (0.0, 0.0), False)
     with pytest.raises(msgs.ObstacleMessageError, match=r"obstacles\[0\].*zero area"):

@@ -191,33 +191,33 @@ class SimNode(Node):
     def _publish_frame(self, header: Header | None = None) -> None:
         """Publish the current frame; a new frame gets a new stamp, a republished one keeps its own.
 
-        Every message is built (the obstacles encoded) before any goes out, so
-        no subscriber woken by the first one competes with this process for
-        the cores while it still works on the frame.  What a planner needs goes
-        out back to back, start and goal first and the obstacles it plans on
-        last.  The markers come after, and only when something (RViz)
-        subscribes: they are pure display, and building them costs about as
-        much as encoding the obstacles.
+        The obstacles are checked and serialised first and the stamp taken
+        after, so a frame's stamp marks the moment it goes out: latency measured
+        from it is the planner's and the middleware's, not this encoder's.
+        Every message is built before any goes out, so no subscriber woken by
+        the first one competes with this process for the cores while it still
+        works on the frame.  What a planner needs goes out back to back, start
+        and goal first and the obstacles it plans on last.  The markers come
+        after, and only when something (RViz) subscribes: they are pure
+        display, and building them costs about as much as the obstacle checks.
         """
+        prepared = sepso_msgs_json.prepare(self._obstacle_msgs())
         if header is None:
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._p["frame_id"])
             self._frame_header = header
             self._waiting_since = self.get_clock().now()
         (sx, sy), (gx, gy) = self._sim.start_goal()
-        array = self._obstacle_array(header)
-        obstacles = String(data=sepso_msgs_json.encode(array))
+        json_header = sepso_msgs_json.Header(sepso_msgs_json.Stamp(*stamp_tuple(header.stamp)), header.frame_id)
+        obstacles = String(data=sepso_msgs_json.encode_prepared(json_header, prepared))
         self._pub_start.publish(pose_stamped(sx, sy, header))
         self._pub_goal.publish(pose_stamped(gx, gy, header))
         self._pub_obstacles.publish(obstacles)
         if self._pub_markers.get_subscription_count() > 0:
-            self._pub_markers.publish(obstacle_markers(array.obstacles, header))
+            self._pub_markers.publish(obstacle_markers(prepared.obstacles, header))
 
-    def _obstacle_array(self, header: Header) -> sepso_msgs_json.ObstacleArray:
-        """The current obstacles as a message; ``encode`` checks each polygon, so they are not checked here first."""
-        stamp = sepso_msgs_json.Stamp(*stamp_tuple(header.stamp))
-        msgs = tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states())
-        return sepso_msgs_json.ObstacleArray(sepso_msgs_json.Header(stamp, header.frame_id), msgs)
-
+    def _obstacle_msgs(self) -> tuple[sepso_msgs_json.ObstacleMsg, ...]:
+        """The current obstacles as messages; ``prepare`` checks each polygon, so they are not checked here first."""
+        return tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states())
 
 def main(args: list[str] | None = None) -> int:
     return run_node(SimNode, args)
