@@ -1,5 +1,6 @@
 """graph_latency's figures from recorded frames: the keys the issue names, and what each one means."""
 
+import csv
 import json
 
 import numpy as np
@@ -41,3 +42,14 @@ def test_a_frame_queued_behind_a_long_plan_shows_as_overhead():
     records = [frame(0, 40.0, latency_ms=44.0), frame(1, 10.0, latency_ms=25.0)]  # waited 11 ms for the core
     row = graph_latency.summarise(records, 0.0, 0.0)
     assert row["overhead_ms_mean"] == pytest.approx((4.0 + 15.0) / 2, abs=1e-3)
+
+
+def test_the_frames_csv_has_a_row_per_frame_with_its_latency_and_plan_time(tmp_path):
+    records = [frame(1, 10.0, latency_ms=14.5), frame(0, None)]
+    records[0].status.update(iterations=7, stop_reason="time_budget")
+    graph_latency.write_frames_csv(records, tmp_path / "frames.csv")
+    rows = list(csv.DictReader((tmp_path / "frames.csv").open()))
+    assert [r["stamp_s"] for r in rows] == ["0.000000000", "1.000000000"]
+    assert rows[0]["latency_ms"] == "" and rows[0]["plan_ms"] == ""  # skipped
+    assert (float(rows[1]["latency_ms"]), float(rows[1]["overhead_ms"])) == (14.5, 4.5)
+    assert (rows[1]["iterations"], rows[1]["stop_reason"]) == ("7", "time_budget")

@@ -8,12 +8,14 @@ rmw's reception timestamp, so the recorder's own scheduling is left out), so
 it includes DDS both ways, the planner's input sync and the plan itself.  Frames the
 planner never answered were skipped (depth-1 subscriptions drop stale frames
 instead of queueing them).  The planner's resident memory is read from /proc
-once it is ready and again at the end.
+once it is ready and again at the end.  Besides the summary it writes one row
+per frame to ``OUT/frames.csv``.
 """
 
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import sys
@@ -61,7 +63,24 @@ def measure(args, out: Path) -> dict:
     finally:
         recorder.destroy_node()
         rclpy.try_shutdown()
+    write_frames_csv(records, out / "frames.csv")
     return summarise(records, rss_start, rss_end)
+
+
+FRAME_COLUMNS = ("stamp_s", "latency_ms", "plan_ms", "overhead_ms", "iterations", "stop_reason", "collision_free")
+
+
+def write_frames_csv(records: list, path: Path) -> None:
+    """One row per frame (empty cells where it was skipped): the run behind the summary, to look into its tail."""
+    with path.open("w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(FRAME_COLUMNS)
+        for r in sorted(records, key=lambda r: r.stamp):
+            status, latency = r.status or {}, r.latency_ms("path")
+            plan_ms = status.get("plan_time_ms")
+            overhead = None if latency is None or plan_ms is None else round(latency - plan_ms, 3)
+            writer.writerow([f"{r.stamp[0]}.{r.stamp[1]:09d}", None if latency is None else round(latency, 3), plan_ms,
+                             overhead, status.get("iterations"), status.get("stop_reason"), status.get("collision_free")])
 
 
 def _spin_until(node, predicate, timeout: float, nodes) -> None:
