@@ -21,7 +21,7 @@ planner:
     truncation_window: 20     # AT: TW
     delta: 0.1                # AT: std of the best fitness, metres
     min_iterations: 5
-    time_budget_s: 0.02       # deadline: with a free path known, a plan ends within 20 ms, polish included (0 = off: AT only)
+    time_budget_s: 0.015      # deadline: with a free path known, a plan ends within 15 ms (the paper's 67 plans/s), polish included; 0 = off: AT only
     # fitness = length + alpha * Q^beta (Q = crossings with obstacle edges)
     alpha: 0.3                # metres (the paper's 30 cm)
     beta: 4.0

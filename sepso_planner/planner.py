@@ -86,7 +86,7 @@ class Planner:
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
-        self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget keeps it free
+        self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
 
     def reset(self, seed: int | None = None) -> None:
         """Forget the previous path (the next plan seeds PI around the straight line); reseed if ``seed`` is given."""

@@ -29,7 +29,7 @@ PARAMS = (
     ParamSpec("truncation_window", 20, "AT: TW, iterations over which the best fitness must settle", (1, 10000)),
     ParamSpec("delta", 0.10, "AT: std of the best fitness (m) below which a plan stops", (0.0, 1000.0)),
     ParamSpec("min_iterations", 5, "AT never stops a plan before this many iterations", (1, 100000)),
-    ParamSpec("time_budget_s", 0.02, "Deadline of a plan, seconds: with a collision-free path known, stop before another iteration and the polish would overrun it (0: off)", (0.0, 3600.0)),
+    ParamSpec("time_budget_s", 0.015, "Deadline of a plan, seconds: with a collision-free path known, stop before another iteration and the polish would overrun it (0: off)", (0.0, 3600.0)),
     ParamSpec("alpha", 0.30, "Penalty weight of a crossing, metres (fitness = length + alpha·Q^beta)", (0.0, 1e6)),
     ParamSpec("beta", 4.0, "Penalty exponent", (0.0, 16.0)),
     ParamSpec("robot_radius", 0.0, "Clearance: obstacles are inflated by this radius, metres", (0.0, 100.0)),
