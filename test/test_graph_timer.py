@@ -22,7 +22,7 @@ SIM_HZ, PLAN_HZ = 30.0, 4.0
 WINDOW_S = 4.0  # measured after the first plan
 OVERRIDES = {
     "sim": {"scenario": "paper", "lockstep": False, "rate_hz": SIM_HZ, "time_scale": 10.0},
-    "planner": {"compile": False, "device": "cpu", "particles": 40, "plan_rate_hz": PLAN_HZ,
+    "planner": {"compile": False, "device": "cpu", "particles": 100, "plan_rate_hz": PLAN_HZ,
                 "bounds": [0.05, 0.05, 3.60, 3.60], "publish_markers": False},
 }
 
