@@ -12,7 +12,7 @@ class StopReason(str, enum.Enum):
     """What ended a plan's iterations (the JSON status carries the value)."""
 
     AUTO_TRUNCATION = "auto_truncation"  # AT: the best fitness settled on a collision-free path
-    TIME_BUDGET = "time_budget"  # a collision-free path was known when the time budget ran out
+    TIME_BUDGET = "time_budget"  # a collision-free path was known and one more iteration would overrun the budget
     MAX_ITERATIONS = "max_iterations"  # the iteration budget was used up
     NOT_RUN = "not_run"  # the request was refused before any iteration
 

@@ -219,6 +219,7 @@ class SimNode(Node):
         """The current obstacles as messages; ``prepare`` checks each polygon, so they are not checked here first."""
         return tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states())
 
+
 def main(args: list[str] | None = None) -> int:
     return run_node(SimNode, args)
 
