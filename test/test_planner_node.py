@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 from pathlib import Path
@@ -102,6 +103,12 @@ def test_a_frame_gets_a_stamped_path_from_start_to_goal_and_a_status(graph):
     assert status["iterations"] > 0 and status["plan_time_ms"] > 0 and status["length_m"] > 4.2
     assert status["predicted_contacts"] == 0  # prediction is off by default
     assert status["stop_reason"] in ("auto_truncation", "time_budget") and status["truncated"]
+
+
+def test_a_ready_node_keeps_its_start_up_objects_out_of_full_collections(graph):
+    """torch and the engine leave ~10^5 objects; frozen at start-up, a full collection no longer walks them."""
+    tracked = len(gc.get_objects())  # what a full collection would walk now
+    assert gc.get_freeze_count() > 100_000 and tracked < gc.get_freeze_count() / 4
 
 
 def test_diagnostics_report_rate_and_plan_times(graph):

@@ -15,6 +15,8 @@ the one before it: stale frames are skipped, never queued.
 
 from __future__ import annotations
 
+import gc
+
 import torch
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
@@ -73,7 +75,7 @@ class PlannerNode(Node):
         self._pub_status = self.create_publisher(String, "plan_status", STATUS_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
-        self._planner = self._build_planner()
+        self._replace_planner()
         self.create_subscription(String, "obstacles", self._on_obstacles, STATE_QOS)
         self.create_subscription(PoseStamped, "start", self._on_start, STATE_QOS)
         self.create_subscription(PoseStamped, "goal", self._on_goal, GOAL_QOS)
@@ -86,6 +88,19 @@ class PlannerNode(Node):
                                f"on {self._planner.device}, warm-up {self._stats.warmup_s:.1f} s")
 
     # -- engine --------------------------------------------------------------
+
+    def _replace_planner(self, capacity: int | None = None) -> None:
+        """Build the engine, drop the old one, and put what survives out of the garbage collector's reach.
+
+        torch and the compiled engine leave some 450k objects behind; a full
+        collection walking them pauses the node for about 180 ms, longer than
+        five frames at 30 Hz.  Frozen, they are skipped (a full collection then
+        takes microseconds), and the collector still frees what frames allocate.
+        """
+        self._planner = self._build_planner(capacity)
+        gc.unfreeze()  # the previous engine, frozen with the rest, can go now
+        gc.collect()
+        gc.freeze()
 
     def _build_planner(self, capacity: int | None = None) -> Planner:
         """A new engine from the current parameters, compiled and warmed up before it is used."""
@@ -119,11 +134,11 @@ class PlannerNode(Node):
         capacity = self._planner.config.edge_capacity
         if scene.num_edges > capacity:
             self.get_logger().warning(f"{scene.num_edges} obstacle edges exceed the compiled capacity {capacity}; recompiling")
-            self._planner = self._build_planner(edge_capacity_for(scene.num_edges))
+            self._replace_planner(edge_capacity_for(scene.num_edges))
             self._rebuild_needed = False
         elif self._rebuild_needed:
             self.get_logger().info("parameters changed: rebuilding the planner")
-            self._planner = self._build_planner()
+            self._replace_planner()
             self._rebuild_needed = False
         elif self._reconfigure_needed:
             self._planner.config = pp.engine_config(dict(self._p, edge_capacity=capacity))
