@@ -57,9 +57,11 @@ def measure(args, out: Path) -> dict:
             rss_start = rss_mb(planner_pid)
             warm_up = {r.stamp for r in (*recorder.completed, *recorder.pending)}
             _spin_until(recorder, lambda: recorder.seen - len(warm_up) >= args.frames, args.frames / args.rate * 5 + 60, nodes)
-            _spin_for(recorder, 0.5)  # the last plans in flight
+            measured = {r.stamp for r in (*recorder.completed, *recorder.pending)} - warm_up
+            _spin_for(recorder, 0.5)  # the plans of the last measured frames, still in flight
             rss_end = rss_mb(planner_pid)
-        records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp not in warm_up and r.obstacles_json is not None]
+        # frames published during that wait are not measured: their plans may come after it
+        records = [r for r in (*recorder.completed, *recorder.pending) if r.stamp in measured and r.obstacles_json is not None]
     finally:
         recorder.destroy_node()
         rclpy.try_shutdown()
