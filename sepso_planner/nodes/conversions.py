@@ -12,7 +12,7 @@ from std_msgs.msg import Header
 
 
 def pose_stamped(x: float, y: float, header: Header, yaw: float = 0.0) -> PoseStamped:
-    """A pose at ``(x, y)`` facing ``yaw``, filled in place (a third cheaper than building each part by keyword)."""
+    """A pose at ``(x, y)`` facing ``yaw``, filled in place (cheaper than building each part by keyword)."""
     msg = PoseStamped()
     msg.header = header
     position, orientation = msg.pose.position, msg.pose.orientation
