@@ -14,7 +14,7 @@ import re
 import reprlib
 from dataclasses import dataclass, replace
 
-from sepso_planner import scene
+from sepso_planner.engine import scene
 
 from .convert import to_engine_obstacle
 from .types import NANOSECONDS_PER_SECOND, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
 

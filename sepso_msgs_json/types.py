@@ -63,7 +63,7 @@ class ObstacleMsg:
     polygon: tuple[tuple[float, float], ...]
     velocity: tuple[float, float]
     static: bool
-    engine: object = field(default=None, compare=False, repr=False)  # sepso_planner.scene.Obstacle | None
+    engine: object = field(default=None, compare=False, repr=False)  # sepso_planner.engine.scene.Obstacle | None
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 from .scenario import Scenario
 

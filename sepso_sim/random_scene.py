@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from sepso_planner.scene import Bounds, Obstacle
+from sepso_planner.engine.scene import Bounds, Obstacle
 
 from .scenario import MovingPoint, Scenario
 

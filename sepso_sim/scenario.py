@@ -15,9 +15,10 @@ from typing import Mapping
 
 import yaml
 
-from sepso_planner.scene import Bounds, Obstacle
+from sepso_planner.engine.scene import Bounds, Obstacle
+from sepso_planner.engine.shipped import SOURCE_CONFIG, shipped_file
 
-SCENARIO_DIR = Path(__file__).resolve().parent.parent / "config" / "scenarios"
+SCENARIO_DIR = SOURCE_CONFIG / "scenarios"
 
 SCENARIO_FIELDS = ("name", "frame_dt", "map", "search_bounds", "obstacle_limits", "start", "goal", "obstacles")
 BOUNDS_FIELDS = ("xmin", "ymin", "xmax", "ymax")
@@ -203,14 +204,7 @@ def load(name_or_path: str | Path) -> Scenario:
 
 
 def _shipped(name: str) -> Path:
-    candidates = [SCENARIO_DIR / f"{name}.yaml"]
     try:
-        from ament_index_python.packages import get_package_share_directory
-
-        candidates.append(Path(get_package_share_directory("sepso_planner")) / "config" / "scenarios" / f"{name}.yaml")
-    except Exception:  # noqa: BLE001 - no ament index: source tree only
-        pass
-    for c in candidates:
-        if c.is_file():
-            return c
-    raise ValueError(f"no shipped scenario named {name!r} (looked in {[str(c) for c in candidates]})")
+        return shipped_file("scenarios", f"{name}.yaml", what="scenario")
+    except FileNotFoundError as exc:
+        raise ValueError(f"no shipped scenario named {name!r}: {exc}") from exc

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from sepso_planner.benchmarks import closed_loop
-from sepso_planner.geometry import contact_count
+from sepso_planner.engine.geometry import contact_count
 
 SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
 
@@ -34,7 +34,7 @@ def test_a_short_episode_reports_its_figures():
 
 
 def square_scene(radius=0.08):
-    from sepso_planner.scene import Bounds, Obstacle, Scene
+    from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
     return Scene((Obstacle("box", [tuple(p) for p in SQUARE]),), Bounds(0.0, 0.0, 4.0, 4.0), radius)
 

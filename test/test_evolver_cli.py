@@ -8,7 +8,7 @@ import torch
 import yaml
 
 import sepso_planner
-from sepso_planner import hyperparams
+from sepso_planner.engine import hyperparams
 from sepso_planner.evolver import cli
 from sepso_planner.evolver.workflow import Workflow
 

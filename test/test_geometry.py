@@ -11,8 +11,8 @@ import pytest
 import torch
 from shapely.geometry import LineString, Point, Polygon
 
-from sepso_planner import geometry
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine import geometry
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 BOUNDS = Bounds(-5.0, -5.0, 5.0, 5.0)
 SQUARE = [(1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)]

@@ -5,8 +5,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sepso_planner import hyperparams
-from sepso_planner.hyperparams import COLUMNS, HyperParams
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.hyperparams import COLUMNS, HyperParams
 
 SHIPPED = Path(__file__).resolve().parents[1] / "config" / "hyperparams"
 

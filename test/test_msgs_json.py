@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 import sepso_msgs_json as msgs
 from sepso_msgs_json import codec
-from sepso_planner.scene import MAX_COORDINATE, Bounds, Obstacle, Scene
+from sepso_planner.engine.scene import MAX_COORDINATE, Bounds, Obstacle, Scene
 
 PACKAGE = Path(msgs.__file__).parent
 SCHEMA = json.loads(msgs.schema_path().read_text())

@@ -9,12 +9,12 @@ import pytest
 import torch
 from shapely.geometry import LineString, Polygon
 
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner import planner as planner_module
-from sepso_planner.planner import Planner
-from sepso_planner.scene import Bounds, Obstacle, Scene
-from sepso_planner.status import PlanStatus, StopReason
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine import planner as planner_module
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.status import PlanStatus, StopReason
 
 BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
 WALL = Obstacle("wall", ((1.8, 0.0), (2.2, 0.0), (2.2, 3.0), (1.8, 3.0)))  # gap at the top

@@ -23,7 +23,7 @@ from sepso_planner.nodes.conversions import path_points, pose_stamped
 from sepso_planner.nodes.planner_node import PlannerNode
 from sepso_planner.nodes.planner_params import PARAMS
 from sepso_planner.nodes.qos import STATE_QOS
-from sepso_planner.scene import Obstacle
+from sepso_planner.engine.scene import Obstacle
 
 from ros_graph import Graph
 

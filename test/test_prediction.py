@@ -10,11 +10,11 @@ import pytest
 import torch
 from shapely.geometry import Point, Polygon
 
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner.geometry import contact_count_lanes, predicted_contact_count_lanes, to_lanes
-from sepso_planner.planner import Planner
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.geometry import contact_count_lanes, predicted_contact_count_lanes, to_lanes
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
 BOX = [(1.8, 2.9), (2.2, 2.9), (2.2, 3.3), (1.8, 3.3)]

@@ -9,8 +9,8 @@ import torch
 
 from sepso_planner.benchmarks import quality
 from sepso_planner.benchmarks.shapely_check import path_collides
-from sepso_planner.geometry import contact_count
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.geometry import contact_count
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 JSON_KEYS = {
     "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s",

@@ -4,8 +4,8 @@ import numpy as np
 import torch
 from shapely.geometry import LineString, Polygon
 
-from sepso_planner.refine import polish
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.refine import polish
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
 BOX = ((1.5, 1.5), (2.5, 1.5), (2.5, 2.5), (1.5, 2.5))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.scene import MAX_VERTICES, Bounds, Obstacle, Scene, scene_from_dicts
+from sepso_planner.engine.scene import MAX_VERTICES, Bounds, Obstacle, Scene, scene_from_dicts
 
 BOUNDS = Bounds(0.0, 0.0, 10.0, 10.0)
 SQUARE = ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))
@@ -137,7 +137,7 @@ def _edges_meet(a, b, c, d) -> bool:
 
 
 def test_simplicity_agrees_with_a_pair_by_pair_reference_on_grid_polygons_full_of_touching_cases():
-    from sepso_planner.scene import _is_simple
+    from sepso_planner.engine.scene import _is_simple
 
     rng = np.random.default_rng(7)
     verdicts = set()

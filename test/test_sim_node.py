@@ -18,7 +18,7 @@ import sepso_msgs_json
 from sepso_planner.nodes.conversions import pose_stamped, stamp_seconds, stamp_tuple
 from sepso_planner.nodes.qos import STATE_QOS
 from sepso_planner.nodes.sim_node import SimNode
-from sepso_planner.scene import Obstacle
+from sepso_planner.engine.scene import Obstacle
 from sepso_sim import scenario as scenario_io
 from sepso_sim.dynamic_scene import DynamicScene
 

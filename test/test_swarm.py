@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner import dppso, swarm
-from sepso_planner.hyperparams import HyperParams
-from sepso_planner.path_problem import PathTensors
-from sepso_planner.planner import FreeBest, tensor_iteration
-from sepso_planner.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine import dppso, swarm
+from sepso_planner.engine.hyperparams import HyperParams
+from sepso_planner.engine.path_problem import PathTensors
+from sepso_planner.engine.planner import FreeBest, tensor_iteration
+from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 D, G, N = 4, 3, 5
 LOWER = torch.tensor([0.0, -1.0, 0.0, -2.0])

@@ -36,8 +36,8 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sepso_planner import dppso, hyperparams, swarm
-from sepso_planner.config import PlannerConfig
+from sepso_planner.engine import dppso, hyperparams, swarm
+from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.evolver import lower, problems
 from sepso_planner.evolver.objectives import geomean
 

@@ -26,11 +26,11 @@ import numpy as np
 from shapely.geometry import Point, Polygon
 from shapely.ops import nearest_points
 
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner.planner import Planner
-from sepso_planner.scene import Scene
-from sepso_planner.status import PlanStatus
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Scene
+from sepso_planner.engine.status import PlanStatus
 from sepso_sim.dynamic_scene import DynamicScene
 from sepso_sim.follow import remaining_after
 from sepso_sim.random_scene import random_scenario

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner.planner import Planner
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.planner import Planner
 from sepso_sim import scenario as scenario_io
 
 from .cli import add_run_args, apply_threads, write_json

@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from sepso_planner.config import PlannerConfig
+from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.evolver import lower, problems
 from sepso_planner.evolver.upper import search_box
 

@@ -20,7 +20,7 @@ from ompl import geometric as og
 from ompl import util as ou
 from shapely.geometry import Polygon
 
-from sepso_planner.scene import Scene
+from sepso_planner.engine.scene import Scene
 
 RESOLUTION = 0.001  # motion-check step, fraction of the state space's maximum extent
 

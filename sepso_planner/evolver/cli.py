@@ -23,9 +23,9 @@ import torch
 from tqdm import tqdm
 
 import sepso_planner
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner.hyperparams import HyperParams
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.hyperparams import HyperParams
 
 from . import problems
 from .objectives import EpisodeObjective, LFVObjective

@@ -1,7 +1,7 @@
 """A dynamic planning episode run for many hyper-parameter tables at once (objective (b)'s engine).
 
 Each member ``b = h·K + k`` (candidate table h, repeat k) plans every frame
-the way :class:`sepso_planner.planner.Planner` does with PI and AT on: a
+the way :class:`sepso_planner.engine.planner.Planner` does with PI and AT on: a
 fraction γ of each group seeded around the member's previous answer (the
 straight line on the first frame), the prior itself as particle 0 of group
 0, the engine's DTPSO iteration with the best collision-free particle kept,
@@ -11,7 +11,7 @@ together as one tensor (the layout of :mod:`.lower`); a member that has
 stopped keeps its free best and group bests while the batch runs on for the
 others, and the frame ends when every member has stopped or the budget is
 spent.  When ``config.shortcut`` is on, the answer is polished as the
-planner does it (:func:`sepso_planner.refine.polish` of the free best and,
+planner does it (:func:`sepso_planner.engine.refine.polish` of the free best and,
 with ``polish_group_bests``, every group best; the shortest free result
 wins), all members' candidates in one batch; it becomes the member's prior
 for the next frame.  Requests the planner would reject (start or goal in
@@ -32,9 +32,9 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from sepso_planner import swarm
-from sepso_planner.config import PlannerConfig
-from sepso_planner.refine import polish
+from sepso_planner.engine import swarm
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.refine import polish
 
 from . import lower
 from .lower import Batch

@@ -31,9 +31,9 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from sepso_planner import swarm
-from sepso_planner.hyperparams import COLUMNS, HyperParams
-from sepso_planner.swarm import GroupParams, SwarmState
+from sepso_planner.engine import swarm
+from sepso_planner.engine.hyperparams import COLUMNS, HyperParams
+from sepso_planner.engine.swarm import GroupParams, SwarmState
 
 
 class Batch(NamedTuple):

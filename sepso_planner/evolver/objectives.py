@@ -33,7 +33,7 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from sepso_planner.config import PlannerConfig
+from sepso_planner.engine.config import PlannerConfig
 
 from . import episode, lower
 from .problems import PathProblem

@@ -6,7 +6,7 @@ stacks candidates × repeats × groups on that axis), and ``lower``/``upper``
 ``(D,)`` give its search box.  The benchmark functions are the paper's
 Table BFs (D = 30, range [-600, 600]^D, minimum 0 at the origin); the path
 problem is one frame of a scenario, evaluated by the engine's
-:func:`sepso_planner.path_problem.evaluate`.
+:func:`sepso_planner.engine.path_problem.evaluate`.
 """
 
 from __future__ import annotations
@@ -17,10 +17,10 @@ from typing import Callable
 
 import torch
 
-from sepso_planner import path_problem
-from sepso_planner.config import PlannerConfig
-from sepso_planner.path_problem import PathTensors
-from sepso_planner.scene import Scene, edge_capacity_for
+from sepso_planner.engine import path_problem
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.path_problem import PathTensors
+from sepso_planner.engine.scene import Scene, edge_capacity_for
 from sepso_sim import scenario as scenario_io
 from sepso_sim.dynamic_scene import DynamicScene
 

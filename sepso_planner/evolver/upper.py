@@ -2,7 +2,7 @@
 
 A particle is a lower table flattened row by row (D = 6G: group 1's c1, c2,
 c3, w_init, w_end, v_limit, then group 2's, ...).  The upper swarm is the
-engine's DTPSO unchanged (:mod:`sepso_planner.swarm`) with its own fixed
+engine's DTPSO unchanged (:mod:`sepso_planner.engine.swarm`) with its own fixed
 hyper-parameters, the paper's Table hyper8 (``paper_dtpso``): as the paper
 reports, evolving them too ("bootstrap") does not help, so it is not done.
 One evolution is one upper iteration: :meth:`UpperSwarm.ask` gives the
@@ -15,7 +15,7 @@ c1, c2, c3 in [0, 3] (the paper's tables use 1 to 2; 3 leaves room on both
 sides of the usual c1 + c2 ≈ 4), w_init and w_end in [0, 1] (inertia above 1
 makes the swarm diverge until the velocity clip), v_limit in [0.01, 1]
 (fractions of the range; 1 lets a particle cross the whole box in one
-step).  It lies inside :data:`sepso_planner.hyperparams.LIMITS`, so every
+step).  It lies inside :data:`sepso_planner.engine.hyperparams.LIMITS`, so every
 candidate is a valid table.  The upper swarm is tiny and runs on the CPU in
 float64 whatever device the lower swarms use.
 """
@@ -25,8 +25,8 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from sepso_planner import hyperparams, swarm
-from sepso_planner.hyperparams import COLUMNS, HyperParams
+from sepso_planner.engine import hyperparams, swarm
+from sepso_planner.engine.hyperparams import COLUMNS, HyperParams
 
 SEARCH_BOUNDS = {
     "c1": (0.0, 3.0),

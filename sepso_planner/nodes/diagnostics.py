@@ -10,7 +10,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from std_msgs.msg import Header
 
-from sepso_planner.status import PlanResult
+from sepso_planner.engine.status import PlanResult
 
 WINDOW_S = 10.0  # rate and times are over the plans of the last this many seconds
 

@@ -1,6 +1,6 @@
 """The ``plan_status`` document: what happened to one planning request, as JSON.
 
-The engine's :class:`~sepso_planner.status.PlanStatus` codes (0-4) are kept;
+The engine's :class:`~sepso_planner.engine.status.PlanStatus` codes (0-4) are kept;
 the node adds codes for requests it could not hand to the engine (10+) and
 for its own life cycle (20+), like Nav2's numbered planner error codes.
 Pure Python: tests and tools read it without ROS.
@@ -12,7 +12,7 @@ import enum
 import json
 import math
 
-from sepso_planner.status import PlanResult, PlanStatus
+from sepso_planner.engine.status import PlanResult, PlanStatus
 
 SCHEMA = "sepso_planner/PlanStatus"
 VERSION = 1

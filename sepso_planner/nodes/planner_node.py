@@ -28,8 +28,8 @@ from visualization_msgs.msg import MarkerArray
 from diagnostic_msgs.msg import DiagnosticArray
 
 import sepso_msgs_json
-from sepso_planner.planner import Planner
-from sepso_planner.scene import Scene, edge_capacity_for
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Scene, edge_capacity_for
 
 from . import plan_report
 from . import planner_params as pp
@@ -53,7 +53,7 @@ def _ros_header(array) -> Header:
 
 
 class PlannerNode(Node):
-    """Adapter between topics and :class:`sepso_planner.planner.Planner`."""
+    """Adapter between topics and :class:`sepso_planner.engine.planner.Planner`."""
 
     def __init__(self, **kwargs):
         super().__init__("planner", **kwargs)

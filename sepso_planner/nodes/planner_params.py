@@ -10,10 +10,10 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from sepso_planner import hyperparams
-from sepso_planner.config import PlannerConfig
-from sepso_planner.hyperparams import HyperParams
-from sepso_planner.scene import Bounds
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.hyperparams import HyperParams
+from sepso_planner.engine.scene import Bounds
 
 from .parameters import ParamSpec
 

@@ -8,7 +8,7 @@ With a :class:`Prediction` the fitness gains the moving-obstacle term the
 paper lists as future work, ``α_p·Q_p^β``: ``Q_p`` counts where a robot
 driving the path at its speed would meet the moving obstacles within the
 horizon, if they keep their velocities
-(:func:`~sepso_planner.geometry.predicted_contact_count_lanes`).  ``Q`` (the
+(:func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`).  ``Q`` (the
 obstacles as they are now) alone still decides what is collision-free.
 """
 

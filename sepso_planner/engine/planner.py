@@ -10,7 +10,7 @@ and one more iteration plus the final polish would overrun it (an anytime
 planner's deadline: a frame that AT would take 25 iterations to settle no
 longer holds up the next one).
 Whatever stops it, the answer is the best collision-free path seen, if any,
-polished (:mod:`sepso_planner.refine`) together with the group bests: the
+polished (:mod:`sepso_planner.engine.refine`) together with the group bests: the
 shortest polished candidate that passes the exact check is returned.  With
 moving-obstacle prediction on, the polish knows only where obstacles are now,
 so the unpolished candidates compete too and the lowest length plus

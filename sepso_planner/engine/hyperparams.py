@@ -23,6 +23,8 @@ from typing import Mapping, Sequence
 import numpy as np
 import yaml
 
+from .shipped import SOURCE_CONFIG, shipped_file
+
 COLUMNS = ("c1", "c2", "c3", "w_init", "w_end", "v_limit")
 SCHEMA_KEY = "sepso_hyperparams"
 VERSION = 1
@@ -37,7 +39,7 @@ LIMITS = {
     "v_limit": (1e-3, 1.0),
 }
 
-SHIPPED_DIR = Path(__file__).resolve().parent.parent / "config" / "hyperparams"
+SHIPPED_DIR = SOURCE_CONFIG / "hyperparams"
 
 
 @dataclass(frozen=True)
@@ -153,15 +155,4 @@ def save(hp: HyperParams, path: str | Path) -> Path:
 
 def shipped(name: str) -> Path:
     """Path of a hyper-parameter file shipped in ``config/hyperparams`` (source tree or install)."""
-    candidates = [SHIPPED_DIR / f"{name}.yaml"]
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        share = Path(get_package_share_directory("sepso_planner"))
-        candidates.append(share / "config" / "hyperparams" / f"{name}.yaml")
-    except Exception:  # noqa: BLE001 - no ament index: source tree only
-        pass
-    for c in candidates:
-        if c.is_file():
-            return c
-    raise FileNotFoundError(f"no shipped hyper-parameter set named {name!r} (looked in {candidates})")
+    return shipped_file("hyperparams", f"{name}.yaml", what="hyper-parameter set")

@@ -1,6 +1,6 @@
 """DPPSO, the paper's particle-by-particle baseline (Eq. DPPSO_V and DPPSO_X).
 
-The same grouped PSO as :mod:`sepso_planner.swarm`, written as plain Python
+The same grouped PSO as :mod:`sepso_planner.engine.swarm`, written as plain Python
 loops over groups, particles and dimensions.  It exists to check the tensor
 form against the paper's equations and to time the speed-up the TOF buys;
 ``Planner(config, hyper, iteration=per_particle_iteration)`` runs it.
@@ -19,7 +19,7 @@ from .swarm import SwarmState
 def move_per_particle(x, v, pbest_x, gbest_x, tbest_x, c, w, r, v_max, lower, upper):
     """Eq. DPPSO_V and DPPSO_X with clipping, one particle and one dimension at a time.
 
-    Args (numpy, the layout of :mod:`sepso_planner.swarm`):
+    Args (numpy, the layout of :mod:`sepso_planner.engine.swarm`):
         x, v, pbest_x: ``(D, G, N)``; gbest_x: ``(D, G, 1)``; tbest_x: ``(D, 1, 1)``.
         c: ``(3, G)`` c1, c2, c3 per group; w: ``(G,)`` inertia of this iteration.
         r: ``(3, G, N)`` R1, R2, R3, one scalar per particle.

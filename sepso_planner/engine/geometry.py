@@ -6,7 +6,7 @@ innermost and every test below is one full-width SIMD lane on CPU (or one
 coalesced thread on CUDA) once ``torch.compile`` fuses it.  Obstacles come as
 one flat list of ``E`` directed edges ``c -> d`` of counter-clockwise polygons,
 padded with zero-length edges that ``edge_valid`` masks out
-(:class:`sepso_planner.scene.SceneTensors`).
+(:class:`sepso_planner.engine.scene.SceneTensors`).
 """
 
 from __future__ import annotations
