@@ -16,8 +16,12 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-torch</exec_depend>
+  <!-- the demo's pictures and the evolver's curve -->
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- the evolver's progress bar -->
   <exec_depend>python3-tqdm</exec_depend>
+  <!-- the demo's independent collision check (sepso_planner/demo/shapely_check.py) -->
+  <exec_depend>python3-shapely</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
@@ -25,9 +29,10 @@
   <exec_depend>launch</exec_depend>
   <exec_depend>launch_ros</exec_depend>
 
+  <!-- Tests and benchmarks only. The benchmarks (bench/, not installed) also use OMPL's
+       Python bindings, which have no rosdep key: requirements.txt installs them with pip. -->
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
-  <test_depend>python3-shapely</test_depend>
   <test_depend>python3-jsonschema</test_depend>
 
   <export>

@@ -14,7 +14,6 @@ CONSOLE_SCRIPTS = [
     'planner = sepso_planner.nodes.planner_node:main',
     'sim = sepso_planner.nodes.sim_node:main',
     'demo = sepso_planner.demo.cli:main',
-    'plan_rate = sepso_planner.benchmarks.plan_rate:main',
     'evolve = sepso_planner.evolver.cli:main',
 ]
 

@@ -1,9 +1,153 @@
 #!/usr/bin/env python3
-"""Plan-rate benchmark on the paper's scene: see sepso_planner/benchmarks/plan_rate.py."""
+"""Plan-rate benchmark on the paper's dynamic scene (the paper's Table ppresult).
 
+Runs the ``paper`` scenario for N frames (1 s of motion per frame, as in the
+paper) through each planner variant with the same seed, and prints one row
+per variant: mean path length, ms per frame, iterations per frame, plans/s,
+and how many returned paths are collision-free by the engine's exact check
+and, independently, by shapely.  Compile/warm-up time is excluded (start-up).
+"""
+
+from __future__ import annotations
+
+import argparse
 import sys
+import time
+from dataclasses import dataclass
 
-from sepso_planner.benchmarks.plan_rate import main
+import numpy as np
+import torch
+
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.dppso import per_particle_iteration
+from sepso_planner.engine.planner import Planner
+from sepso_sim import scenario as scenario_io
+
+from benchlib.cli import add_run_args, apply_threads, write_json
+from sepso_sim.frames import stepped_frames
+from sepso_planner.demo.shapely_check import path_collides
+
+
+@dataclass(frozen=True)
+class Variant:
+    """One row of the table: a hyper-parameter set and the switches that differ."""
+
+    name: str
+    hyper: str
+    use_pi: bool = True
+    use_at: bool = True
+    per_particle: bool = False
+
+
+VARIANTS = {
+    v.name: v
+    for v in (
+        Variant("SEPSO", "paper_sepso_path"),
+        Variant("SEPSO_noAT", "paper_sepso_path", use_at=False),
+        Variant("SEPSO_noPI", "paper_sepso_path", use_pi=False),
+        Variant("DTPSO", "paper_dtpso", use_at=False),
+        Variant("DPPSO", "paper_dtpso", use_at=False, per_particle=True),
+        Variant("PSO", "paper_pso", use_at=False),
+    )
+}
+
+
+def make_planner(variant: Variant, base: PlannerConfig) -> Planner:
+    """A planner for ``variant``; PSO keeps the particle count in one group."""
+    hp = hyperparams.load(hyperparams.shipped(variant.hyper))
+    groups, particles = base.groups, base.particles
+    if hp.groups == 1:
+        groups, particles = 1, base.groups * base.particles
+    cfg = base.with_changes(
+        groups=groups, particles=particles, use_pi=variant.use_pi, use_at=variant.use_at,
+        compile=base.compile and not variant.per_particle,
+    )
+    return Planner(cfg, hp, iteration=per_particle_iteration if variant.per_particle else None)
+
+
+def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
+    """Plan every frame with a fresh planner and summarise."""
+    planner = make_planner(variant, base)
+    planner.warmup(frames[0][0])
+    lengths, times, iters, free, free_shapely = [], [], [], 0, 0
+    for scene, start, goal in frames:
+        result = planner.plan(scene, start, goal)
+        lengths.append(result.length)
+        times.append(result.elapsed_s)
+        iters.append(result.iterations)
+        free += bool(result.collision_free)
+        polygons = [o.polygon for o in scene.obstacles]
+        free_shapely += result.waypoints.size > 0 and not path_collides(result.waypoints, polygons, scene.robot_radius)
+    total = float(np.sum(times))
+    return {
+        "variant": variant.name,
+        "frames": len(frames),
+        "mean_length_m": float(np.mean(lengths)),
+        "ms_per_frame": 1e3 * total / len(frames),
+        "iterations_per_frame": float(np.mean(iters)),
+        "plans_per_s": len(frames) / total,
+        "frames_collision_free": int(free),
+        "frames_collision_free_shapely": int(free_shapely),
+        "device": str(planner.device),
+        "torch_threads": torch.get_num_threads(),
+    }
+
+
+def format_table(rows: list[dict]) -> str:
+    """The rows as a fixed-width text table."""
+    head = f"{'variant':<12}{'frames':>7}{'length m':>10}{'ms/frame':>10}{'iter/frame':>11}{'plans/s':>9}{'free':>6}{'free(shapely)':>14}"
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(
+            f"{r['variant']:<12}{r['frames']:>7}{r['mean_length_m']:>10.3f}{r['ms_per_frame']:>10.2f}"
+            f"{r['iterations_per_frame']:>11.1f}{r['plans_per_s']:>9.1f}{r['frames_collision_free']:>6}"
+            f"{r['frames_collision_free_shapely']:>14}"
+        )
+    return "\n".join(lines)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--frames", type=int, default=100, help="frames per variant (default 100)")
+    p.add_argument("--dppso-frames", type=int, default=3,
+                   help="frames for the particle-by-particle DPPSO baseline, which is ~100x slower (default 3)")
+    p.add_argument("--variants", default=",".join(VARIANTS), help=f"comma-separated subset of {','.join(VARIANTS)}")
+    p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
+    p.add_argument("--seed", type=int, default=0)
+    add_run_args(p)
+    args = p.parse_args(argv)
+    unknown = [v for v in args.variants.split(",") if v not in VARIANTS]
+    if unknown:
+        p.error(f"unknown variant(s) {unknown}; choose from {list(VARIANTS)}")
+    if args.frames < 1 or args.dppso_frames < 1:
+        p.error("--frames and --dppso-frames must be >= 1")
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    apply_threads(args)
+    try:
+        base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile)
+        frames = stepped_frames(scenario_io.load(args.scenario), max(args.frames, args.dppso_frames))
+    except ValueError as exc:
+        print(f"plan_rate: {exc}", file=sys.stderr)
+        return 2
+    print(f"scenario {args.scenario}: {len(frames[0][0].obstacles)} obstacles, "
+          f"G={base.groups} N={base.particles} W={base.waypoints}, device {base.torch_device()}, "
+          f"{torch.get_num_threads()} torch threads", flush=True)
+    rows = []
+    for name in args.variants.split(","):
+        v = VARIANTS[name]
+        n = args.dppso_frames if v.per_particle else args.frames
+        t0 = time.perf_counter()
+        rows.append(run_variant(v, base, frames[:n]))
+        print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    print(format_table(rows))
+    write_json(rows, args.json)
+    return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

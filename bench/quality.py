@@ -1,9 +1,227 @@
 #!/usr/bin/env python3
-"""Quality benchmark (SEPSO vs exact optimum vs RRT*): see sepso_planner/benchmarks/quality.py."""
+"""Quality benchmark: the same frames through SEPSO, the exact optimum and RRT*, per scenario.
 
+For each scenario, N frames are stepped once and given to every planner:
+SEPSO with the default configuration and with the paper's (no shortcut),
+each one persistent planner across the frames (PI uses the previous frame);
+the exact shortest path by a visibility graph rebuilt every frame; and
+OMPL's RRT* with a time budget equal to default SEPSO's mean plan time on
+that scenario.  Each plan is timed as one call (warm-up excluded).  Every
+returned path is checked outside the planners with shapely against the
+frame's obstacles; length ratios are per frame against the optimum.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
 import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Callable
 
-from sepso_planner.benchmarks.quality import main
+import numpy as np
+import torch
+
+from sepso_planner.engine import hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.planner import Planner
+from sepso_sim import scenario as scenario_io
+
+from benchlib.cli import add_run_args, apply_threads, write_json
+from sepso_sim.frames import stepped_frames
+from benchlib.sampling_peer import SamplingPeer
+from sepso_planner.demo.shapely_check import path_collides
+from benchlib.visibility_graph import shortest_path
+
+SCENARIOS = ("paper", "crowded", "nonconvex", "large")
+PLANNERS = ("sepso_default", "sepso_paper", "visibility_graph", "rrt_star")
+OPTIMUM = "visibility_graph"
+COLUMNS = (
+    "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s", "mean_length_m",
+    "length_ratio_to_optimum", "frames_colliding", "frames_no_path",
+)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """One planner on one frame: wall time and the path, None when it returned no valid path."""
+
+    seconds: float
+    waypoints: np.ndarray | None  # (P, 2)
+
+    @property
+    def length(self) -> float:
+        if self.waypoints is None:
+            return float("nan")
+        return float(np.linalg.norm(np.diff(self.waypoints, axis=0), axis=1).sum())
+
+
+def timed(plan: Callable, frames) -> list[Outcome]:
+    """Run ``plan(scene, start, goal) -> waypoints | None`` on each frame, timing each call."""
+    outcomes = []
+    for scene, start, goal in frames:
+        t0 = time.perf_counter()
+        waypoints = plan(scene, start, goal)
+        outcomes.append(Outcome(time.perf_counter() - t0, waypoints))
+    return outcomes
+
+
+def sepso_plan(config: PlannerConfig, first_scene) -> Callable:
+    """A warmed-up persistent SEPSO planner as a plan function (no path unless status OK)."""
+    planner = Planner(config, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    planner.warmup(first_scene)
+
+    def plan(scene, start, goal):
+        result = planner.plan(scene, start, goal)
+        return result.waypoints if result.ok else None
+
+    return plan
+
+
+def optimum_plan(scene, start, goal):
+    """The visibility graph's exact shortest path, rebuilt from scratch for this frame."""
+    best = shortest_path([o.polygon for o in scene.obstacles], start, goal, scene.robot_radius)
+    return None if best is None else best.waypoints
+
+
+def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outcome]]:
+    """Every planner of ``PLANNERS`` on ``frames``; RRT*'s budget is default SEPSO's mean time."""
+    torch._dynamo.reset()  # a fresh compile cache per scenario: no recompile limit, no stale guards
+    runs = {
+        "sepso_default": timed(sepso_plan(base, frames[0][0]), frames),
+        "sepso_paper": timed(sepso_plan(base.with_changes(shortcut=False), frames[0][0]), frames),
+        "visibility_graph": timed(optimum_plan, frames),
+    }
+    peer = SamplingPeer(float(np.mean([o.seconds for o in runs["sepso_default"]])), seed)
+    runs["rrt_star"] = timed(lambda *frame: peer.plan(*frame).waypoints, frames)
+    return runs
+
+
+def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: list[Outcome], frames) -> dict:
+    """One table row: timing, lengths against the optimum, shapely-checked collisions, misses."""
+    ms = 1e3 * np.array([o.seconds for o in outcomes])  # (F,)
+    ratios = [o.length / best.length for o, best in zip(outcomes, optimum)
+              if o.waypoints is not None and best.waypoints is not None and best.length > 0]
+    colliding = sum(
+        o.waypoints is not None and path_collides(o.waypoints, [ob.polygon for ob in scene.obstacles], scene.robot_radius)
+        for o, (scene, _, _) in zip(outcomes, frames)
+    )
+    lengths = [o.length for o in outcomes if o.waypoints is not None]
+    return {
+        "scenario": scenario,
+        "planner": planner,
+        "frames": len(outcomes),
+        "ms_mean": float(ms.mean()),
+        "ms_p95": float(np.percentile(ms, 95)),
+        "plans_per_s": float(1e3 / ms.mean()),
+        "mean_length_m": float(np.mean(lengths)) if lengths else float("nan"),
+        "length_ratio_to_optimum": float(np.mean(ratios)) if ratios else float("nan"),
+        "frames_colliding": int(colliding),
+        "frames_no_path": int(sum(o.waypoints is None for o in outcomes)),
+    }
+
+
+def format_table(rows: list[dict]) -> str:
+    """The rows as a fixed-width text table."""
+    head = (f"{'scenario':<10}{'planner':<18}{'frames':>7}{'ms mean':>9}{'ms p95':>9}{'plans/s':>9}"
+            f"{'length m':>10}{'/optimum':>10}{'colliding':>10}{'no path':>8}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(
+            f"{r['scenario']:<10}{r['planner']:<18}{r['frames']:>7}{r['ms_mean']:>9.2f}{r['ms_p95']:>9.2f}"
+            f"{r['plans_per_s']:>9.1f}{r['mean_length_m']:>10.3f}{r['length_ratio_to_optimum']:>10.4f}"
+            f"{r['frames_colliding']:>10}{r['frames_no_path']:>8}"
+        )
+    lines.append("(the optimum touches obstacles at its bends by construction, so the touching check counts it)")
+    return "\n".join(lines)
+
+
+def json_value(value):
+    """``value``, with NaN (no frame to average) as null so the file stays strict JSON."""
+    return None if isinstance(value, float) and not np.isfinite(value) else value
+
+
+def write_csv(rows: list[dict], path: Path) -> None:
+    with open(path, "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def plot(runs: dict[str, dict[str, list[Outcome]]], rows: list[dict], path: Path) -> None:
+    """Per scenario: a box plot of plan times (log scale) over a bar plot of length / optimum."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, len(runs), figsize=(4.5 * len(runs), 7), squeeze=False)
+    for col, (scenario, by_planner) in enumerate(runs.items()):
+        names = list(by_planner)
+        times = [[1e3 * o.seconds for o in by_planner[n]] for n in names]
+        top, bottom = axes[0, col], axes[1, col]
+        top.boxplot(times, tick_labels=names)
+        top.set_yscale("log")
+        top.set_title(scenario)
+        top.set_ylabel("plan time, ms")
+        ratio = {r["planner"]: r["length_ratio_to_optimum"] for r in rows if r["scenario"] == scenario}
+        bottom.bar(names, [ratio[n] for n in names], color="tab:blue")
+        bottom.axhline(1.03, color="tab:red", lw=1, ls="--", label="1.03 × optimum")
+        bottom.set_ylim(0.95, max([1.1] + [v for v in ratio.values() if np.isfinite(v)]) + 0.02)
+        bottom.set_ylabel("mean length / optimum")
+        bottom.legend(loc="upper left")
+        for ax in (top, bottom):
+            ax.tick_params(axis="x", labelrotation=30)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--frames", type=int, default=200, help="frames per scenario (default 200)")
+    p.add_argument("--scenarios", default=",".join(SCENARIOS), help=f"comma-separated subset of {','.join(SCENARIOS)}")
+    p.add_argument("--radius", type=float, default=0.0, help="robot radius in metres (default 0)")
+    p.add_argument("--seed", type=int, default=0)
+    add_run_args(p)
+    p.add_argument("--out", default="bench/out/quality", help="folder for quality.csv and quality.png")
+    args = p.parse_args(argv)
+    if args.frames < 1:
+        p.error("--frames must be >= 1")
+    if args.radius < 0:
+        p.error("--radius must be >= 0")
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    apply_threads(args)
+    try:
+        base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile)
+        scenarios = {name: scenario_io.load(name) for name in args.scenarios.split(",")}
+    except ValueError as exc:
+        print(f"quality: {exc}", file=sys.stderr)
+        return 2
+    print(f"{args.frames} frames per scenario, G={base.groups} N={base.particles} W={base.waypoints}, "
+          f"device {base.torch_device()}, compile {base.compile}, {torch.get_num_threads()} torch threads", flush=True)
+    runs, rows = {}, []
+    for name, scenario in scenarios.items():
+        t0 = time.perf_counter()
+        frames = stepped_frames(scenario, args.frames, args.radius)
+        runs[name] = run_scenario(frames, base, args.seed)
+        rows += [summarise(name, p, runs[name][p], runs[name][OPTIMUM], frames) for p in PLANNERS]
+        print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
+    print(format_table(rows))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    write_csv(rows, out / "quality.csv")
+    plot(runs, rows, out / "quality.png")
+    write_json([{k: json_value(v) for k, v in r.items()} for r in rows], args.json)
+    print(f"wrote {out / 'quality.csv'} and {out / 'quality.png'}")
+    return 0
+
 
 if __name__ == "__main__":
     sys.exit(main())

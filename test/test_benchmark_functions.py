@@ -5,7 +5,7 @@ import json
 import pytest
 import torch
 
-from sepso_planner.benchmarks import benchmark_functions as bf
+import benchmark_functions as bf
 
 
 @pytest.fixture(autouse=True)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.benchmarks import closed_loop
+import closed_loop
 from sepso_planner.engine.geometry import contact_count
 
 SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])

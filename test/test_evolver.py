@@ -10,7 +10,7 @@ from sepso_planner.engine import hyperparams, swarm
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.planner import Planner
-from sepso_planner.benchmarks.frames import stepped_frames
+from sepso_sim.frames import stepped_frames
 from sepso_sim import scenario as scenario_io
 from sepso_planner.evolver import lower, problems
 from sepso_planner.evolver.objectives import EpisodeObjective, LFVObjective

@@ -5,7 +5,8 @@ import json
 import pytest
 import torch
 
-from sepso_planner.benchmarks import compare_hyperparams, evolver_throughput
+import compare_hyperparams
+import evolver_throughput
 
 
 @pytest.fixture(autouse=True)

@@ -6,7 +6,7 @@ import json
 import numpy as np
 import pytest
 
-from sepso_planner.benchmarks import graph_latency
+import graph_latency
 from sepso_planner.demo.recorder import FrameRecord
 
 REQUIRED = {"frames", "frames_planned", "frames_skipped", "latency_ms_mean", "latency_ms_p99", "plan_ms_p99",

@@ -167,6 +167,38 @@ def test_package_xml_declares_runtime_depends():
     assert not missing, f'package.xml lacks exec_depend on {sorted(missing)}'
 
 
+# Import name -> rosdep key, where the two differ (message packages and rclpy share their names).
+ROSDEP_KEYS = {
+    'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'torch': 'python3-torch',
+    'matplotlib': 'python3-matplotlib', 'tqdm': 'python3-tqdm', 'shapely': 'python3-shapely',
+}
+INSTALLED = ('sepso_planner', 'sepso_sim', 'sepso_msgs_json')
+
+
+def _runtime_imports():
+    """Top-level names of every non-stdlib, non-project module the installed packages import."""
+    tops = set()
+    for package in INSTALLED:
+        for path in (REPO / package).rglob('*.py'):
+            for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+                if isinstance(node, ast.Import):
+                    tops.update(a.name.split('.')[0] for a in node.names)
+                elif isinstance(node, ast.ImportFrom) and node.level == 0:
+                    tops.add(node.module.split('.')[0])
+    return tops - set(sys.stdlib_module_names) - set(INSTALLED)
+
+
+def test_package_xml_declares_every_runtime_import():
+    """What the installed package imports is an exec_depend; test-only libraries are not imported by it."""
+    root = ET.parse(REPO / 'package.xml').getroot()
+    exec_depends = {e.text.strip() for e in root.iter('exec_depend')}
+    test_depends = {e.text.strip() for e in root.iter('test_depend')}
+    needed = {ROSDEP_KEYS.get(name, name) for name in _runtime_imports()}
+    assert needed - exec_depends == set(), f'imported at run time but not exec_depend: {sorted(needed - exec_depends)}'
+    assert needed & test_depends == set(), f'imported at run time but only test_depend: {sorted(needed & test_depends)}'
+    assert 'ompl' not in _runtime_imports()
+
+
 def test_package_xml_and_setup_py_agree_on_version():
     root = ET.parse(REPO / 'package.xml').getroot()
     versions = [

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.benchmarks import quality
-from sepso_planner.benchmarks.shapely_check import path_collides
+import quality
+from sepso_planner.demo.shapely_check import path_collides
 from sepso_planner.engine.geometry import contact_count
 from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from sepso_planner.benchmarks import scaling
+import scaling
 
 
 def test_tiny_sweep_prints_tables_slopes_profile_and_writes_the_plot(tmp_path, capsys):

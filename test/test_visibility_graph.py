@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from shapely.geometry import LineString, Polygon
 
-from sepso_planner.benchmarks.frames import stepped_frames
-from sepso_planner.benchmarks.visibility_graph import shortest_path
+from sepso_sim.frames import stepped_frames
+from benchlib.visibility_graph import shortest_path
 from sepso_sim import scenario as scenario_io
 
 SQUARE = [(1, 1), (2, 1), (2, 2), (1, 2)]

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from sepso_planner.benchmarks.shapely_check import path_collides
+from sepso_planner.demo.shapely_check import path_collides
 
 from .recorder import FrameRecord
 

@@ -22,7 +22,7 @@ from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.path_problem import PathTensors
 from sepso_planner.engine.scene import Scene, edge_capacity_for
 from sepso_sim import scenario as scenario_io
-from sepso_sim.dynamic_scene import DynamicScene
+from sepso_sim.frames import stepped_frames
 
 
 def sphere(x: torch.Tensor) -> torch.Tensor:
@@ -128,11 +128,6 @@ def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity:
 def scenario_frames(name: str, count: int, config: PlannerConfig, device, dtype=torch.float32,
                     step: int = 1) -> list[PathProblem]:
     """Frames 0, step, 2·step, ... (``count`` of them) of scenario ``name`` as path problems with one edge capacity."""
-    sim = DynamicScene(scenario_io.load(name))
-    frames = []
-    for _ in range(count):
-        frames.append((sim.planning_scene(), *sim.start_goal()))
-        for _ in range(step):
-            sim.step()
+    frames = stepped_frames(scenario_io.load(name), count, step=step)
     capacity = config.edge_capacity or edge_capacity_for(max(scene.num_edges for scene, _, _ in frames))
     return [path_problem_for(scene, s, g, config, capacity, device, dtype) for scene, s, g in frames]

@@ -18,6 +18,16 @@ def add_run_args(p: argparse.ArgumentParser, compile_switch: bool = True, json_h
     p.add_argument("--json", metavar="PATH", help=json_help)
 
 
+def checked_device(p: argparse.ArgumentParser, name: str) -> None:
+    """Stop with the parser's error unless ``name`` is a device the engine accepts."""
+    from sepso_planner.engine.config import PlannerConfig
+
+    try:
+        PlannerConfig(device=name)
+    except ValueError as exc:
+        p.error(str(exc))
+
+
 def apply_threads(args: argparse.Namespace) -> None:
     """Pin torch's CPU threads when ``--threads`` asked for a count."""
     if args.threads:

@@ -1,1 +1,0 @@
-"""Benchmarks shipped with the package (runnable as console scripts and from ``bench/``)."""
