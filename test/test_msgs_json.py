@@ -115,13 +115,12 @@ PYTHON_ONLY = [
     ("zero-area", variant("obstacles.0.polygon", [[0, 0], [1, 1], [2, 2]]), "obstacles[0].polygon", "zero area"),
     ("bow-tie", variant("obstacles.0.polygon", [[0, 0], [4, 2], [4, 0], [0, 3]]), "obstacles[0].polygon",
      "not a simple polygon"),
-    ("closed-ring", variant("obstacles.0.polygon", [[0, 0], [1, 0], [0, 1], [0, 0]]), "obstacles[0].polygon",
-     "not a simple polygon"),
     ("other-frame", variant("header.frame_id", "odom"), "header.frame_id", "not the expected 'map'"),
 ]
 
 ACCEPTED = [
     ("base", BASE_TEXT),
+    ("closed-ring", variant("obstacles.0.polygon", [[0, 0], [1, 0], [0, 1], [0, 0]])),  # the repeat is merged
     ("no-obstacles", variant("obstacles", [])),
     ("256-vertices", variant("obstacles.0.polygon", circle(256))),
     ("integer-coordinates", variant("obstacles.0.polygon", [[0, 0], [3, 0], [0, 3]])),
@@ -434,3 +433,10 @@ def test_a_decoded_scene_reuses_the_obstacles_decode_checked(monkeypatch):
 def test_the_quick_vertex_check_accepts_only_what_the_full_check_accepts(value):
     if codec._is_plain_vector(value):
         assert codec._vector(value, "v") == (float(value[0]), float(value[1]))
+
+
+def test_repeated_and_twin_vertices_reach_the_engine_merged():
+    """A closed ring's repeat and shapely's near-twins are one vertex each in the planning scene."""
+    text = variant("obstacles.0.polygon", [[0, 0], [1, 0], [1, 1], [1, 1 + 1e-15], [0, 1], [0, 0]])
+    scene = msgs.to_scene(msgs.decode(text), (-5.0, -5.0, 5.0, 5.0), 0.0)
+    assert scene.obstacles[0].polygon == ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))

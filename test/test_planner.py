@@ -163,6 +163,14 @@ def test_polishing_shortens_the_raw_answer_and_keeps_it_free():
     assert polished.length < raw.length
 
 
+def test_a_polygon_with_twin_vertices_blocks_only_itself():
+    """A unit square with a vertex 1e-15 m from another once refused every start as START_IN_COLLISION."""
+    square = Obstacle("sq", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (2.0, 2.0 + 1e-15), (1.0, 2.0)))
+    scene = Scene((square,), Bounds(0.0, 0.0, 9.0, 9.0))
+    result = planner().plan(scene, (8.0, 8.0), (8.0, 0.5))
+    assert result.status == PlanStatus.OK and result.collision_free
+
+
 def test_hyper_parameters_with_the_wrong_group_count_are_refused():
     with pytest.raises(ValueError, match="8 groups but the planner is configured for 4"):
         Planner(SMALL.with_changes(groups=4), paper_hyper())

@@ -151,3 +151,18 @@ def test_simplicity_agrees_with_a_pair_by_pair_reference_on_grid_polygons_full_o
         assert _is_simple(poly) == expected, poly.tolist()
         verdicts.add(expected)
     assert verdicts == {True, False}
+
+
+def test_vertices_that_coincide_in_float32_are_merged():
+    """shapely's split leaves such twins; as two vertices they would make a zero-length edge in the kernel."""
+    square = ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0 + 1e-15), (1.0, 1.0), (0.0, 1.0))
+    obstacle = Obstacle("sq", square)
+    assert obstacle.polygon == ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0 + 1e-15), (0.0, 1.0))
+    assert Scene((obstacle,), Bounds(-1, -1, 2, 2)).num_edges == 4
+    closing = Obstacle("c", ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (1e-12, 0.0)))  # the last twins the first
+    assert closing.polygon == ((0.0, 0.0), (1.0, 0.0), (0.0, 1.0))
+
+
+def test_a_polygon_of_fewer_than_three_distinct_vertices_is_refused():
+    with pytest.raises(ValueError, match="3 distinct vertices"):
+        Obstacle("needle", ((0.0, 0.0), (1.0, 0.0), (1.0, 1e-12)))

@@ -142,7 +142,8 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, segment_radius, last_radi
         ocx, ocy = ox - cx, oy - cy  # (K, E, B)
         t = ex * ocy - ey * ocx
         dot = ex * ocx + ey * ocy
-        near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee)) | (ocx * ocx + ocy * ocy <= reach2)
+        # A zero-length edge (ee == 0) is only its vertex: the line test would pass for every point.
+        near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee) & (ee > 0)) | (ocx * ocx + ocy * ocy <= reach2)
         # Winding number around counter-clockwise polygons (ray towards +x):
         # summed over all edges, the number of polygons that contain o.
         up = ((cy <= oy) & (dy > oy) & (t > 0)).to(ox.dtype)

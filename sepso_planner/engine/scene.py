@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import functools
 import math
+from array import array
 from dataclasses import dataclass, field
 from typing import Iterable, Mapping, Sequence
 
@@ -19,6 +20,9 @@ MAX_VERTICES = 256
 MAX_OBSTACLES = 4096
 MAX_COORDINATE = 1.0e5  # metres; beyond this float32 loses centimetres
 MIN_AREA = 1e-10  # m^2
+# Vertices closer than this (metres), or equal once rounded to the kernel's float32, are one vertex:
+# far below geometry.CONTACT_TOLERANCE, so merging them never makes the exact check less strict.
+MERGE_DISTANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -63,7 +67,7 @@ class Obstacle:
 
     def __post_init__(self):
         object.__setattr__(self, "id", str(self.id))
-        object.__setattr__(self, "polygon", tuple((float(x), float(y)) for x, y in self.polygon))
+        object.__setattr__(self, "polygon", merge_twin_vertices(tuple((float(x), float(y)) for x, y in self.polygon)))
         object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
         _validate_obstacle(self)
 
@@ -76,6 +80,31 @@ class Obstacle:
             velocity=data.get("velocity", (0.0, 0.0)),
             static=bool(data.get("static", False)),
         )
+
+
+def merge_twin_vertices(polygon: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
+    """``polygon`` without each vertex that twins the one kept before it (the closing pair included).
+
+    Twins (``MERGE_DISTANCE`` apart, or equal in float32, as shapely's ``split``
+    leaves them) would be a zero-length edge on the planning device.  Returns
+    ``polygon`` itself when it has none.
+    """
+    if len(polygon) < 2:
+        return polygon
+    f32 = array("f", [c for xy in polygon for c in xy])
+    rounded = list(zip(f32[0::2], f32[1::2]))
+
+    def twins(i: int, j: int) -> bool:
+        (ax, ay), (bx, by) = polygon[i], polygon[j]
+        return rounded[i] == rounded[j] or (abs(ax - bx) <= MERGE_DISTANCE and abs(ay - by) <= MERGE_DISTANCE)
+
+    kept = [0]
+    for k in range(1, len(polygon)):
+        if not twins(k, kept[-1]):
+            kept.append(k)
+    while len(kept) > 1 and twins(kept[-1], kept[0]):
+        kept.pop()
+    return polygon if len(kept) == len(polygon) else tuple(polygon[k] for k in kept)
 
 
 def signed_area(polygon: Sequence[tuple[float, float]]) -> float:
@@ -146,7 +175,7 @@ def _validate_obstacle(obs: Obstacle) -> None:
     where = f"obstacle {obs.id!r}"
     n = len(obs.polygon)
     if n < 3:
-        raise ValueError(f"{where}: polygon has {n} vertices, at least 3 are needed")
+        raise ValueError(f"{where}: polygon has {n} distinct vertices, at least 3 distinct vertices are needed")
     if n > MAX_VERTICES:
         raise ValueError(f"{where}: polygon has {n} vertices, at most {MAX_VERTICES} are allowed")
     if len(obs.velocity) != 2:
