@@ -35,8 +35,8 @@ obstacles first (``prepare``) and stamps them after (``encode_prepared``).
 """
 
 from .codec import (
-    MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, PreparedObstacles, decode, decode_header, encode,
-    encode_prepared, prepare,
+    MAX_DOCUMENT_BYTES, MAX_OBSTACLES, MAX_VERTICES, SCHEMA_NAME, VERSION, PreparedObstacles, check_frame_id, decode,
+    decode_header, encode, encode_prepared, prepare,
 )
 from .convert import from_obstacles, to_scene
 from .schema import schema_path
@@ -44,6 +44,7 @@ from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Sta
 
 __all__ = [
     "MAX_DOCUMENT_BYTES",
+    "check_frame_id",
     "MAX_OBSTACLES",
     "MAX_VERTICES",
     "SCHEMA_NAME",

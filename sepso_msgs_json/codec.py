@@ -96,6 +96,11 @@ def encode(array: ObstacleArray) -> str:
     return encode_prepared(array.header, prepare(array.obstacles))
 
 
+def check_frame_id(frame_id) -> str:
+    """``frame_id`` if a message's header may carry it, else ``ObstacleMessageError`` at ``header.frame_id``."""
+    return _name(frame_id, "header.frame_id")
+
+
 def _header_document(header: Header) -> dict:
     return {"stamp": {"sec": header.stamp.sec, "nanosec": header.stamp.nanosec}, "frame_id": header.frame_id}
 

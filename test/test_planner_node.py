@@ -48,11 +48,12 @@ class Client(Node):
         self.create_subscription(String, "plan_status", lambda m: self.statuses.append(plan_report.parse(m.data)), STATUS_QOS)
         self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
         self._sec = 0
+        self.pose_frame_id = "map"
 
     def send(self, start=(0.5, 0.5), goal=(3.5, 3.5), obstacles=(BOX,), frame_id="map", raw: str | None = None):
         """Publish one frame with a fresh stamp; returns the stamp (sec, nanosec)."""
         self._sec += 1
-        header = Header(frame_id="map")
+        header = Header(frame_id=self.pose_frame_id)
         header.stamp.sec = self._sec
         self.start.publish(pose_stamped(*start, header))
         self.goal.publish(pose_stamped(*goal, header))
@@ -246,3 +247,67 @@ def test_an_invalid_runtime_change_is_refused_with_a_reason(graph, name, value, 
     (result,) = planner.set_parameters([Parameter(name, value=value)])
     assert not result.successful and reason in result.reason
     assert planner.get_parameter(name).value == before
+
+
+# -- defects found by probing (each test failed before its fix) -----------------
+
+
+@pytest.mark.parametrize(
+    "name, value, reason",
+    [
+        ("plan_rate_hz", 1e-300, "plan_rate_hz"),  # was an OverflowError in create_timer that killed the node
+        ("frame_id", "bad frame!", "frame_id"),  # was accepted, then every frame was WRONG_FRAME
+    ],
+)
+def test_values_that_once_broke_the_node_are_refused_with_a_reason(graph, name, value, reason):
+    g, planner, client = graph
+    (result,) = planner.set_parameters([Parameter(name, value=value)])
+    assert not result.successful and reason in result.reason
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
+
+
+def test_an_undeclared_parameter_is_refused_naming_it(graph):
+    """Through the parameter service, as `ros2 param set` does (rclpy's own reason named no parameter)."""
+    from rcl_interfaces.srv import SetParameters
+
+    g, planner, client = graph
+    service = client.create_client(SetParameters, f"{planner.get_fully_qualified_name()}/set_parameters")
+    assert service.wait_for_service(timeout_sec=5.0)
+    future = service.call_async(SetParameters.Request(parameters=[Parameter("no_such_param", value=1).to_parameter_msg()]))
+    assert g.spin_until(future.done, timeout=5.0)
+    (result,) = future.result().results
+    assert not result.successful and "no_such_param" in result.reason
+
+
+def test_a_start_without_a_frame_id_is_refused_as_wrong_frame(graph):
+    g, _, client = graph
+    client.pose_frame_id = ""
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "WRONG_FRAME" and "start" in status["message"] and not client.plans
+
+
+def test_a_frame_older_than_the_last_planned_one_is_refused_as_stale(graph):
+    g, _, client = graph
+    send_and_wait(g, client)
+    client._sec += 3
+    send_and_wait(g, client)  # stamped 5 s
+    plans = len(client.plans)
+    client._sec -= 3  # the next frame is stamped 3 s, before the last planned one
+    stamp, status = send_and_wait(g, client)
+    assert status["status"] == "STALE_FRAME" and not status.get("path_published")
+    g.spin_for(0.2)
+    assert len(client.plans) == plans
+    client._sec += 5
+    _, status = send_and_wait(g, client)  # newer frames are planned again
+    assert status["status"] == "OK"
+
+
+def test_a_clock_reset_is_not_stale(graph):
+    """A sim or bag restarted from zero stamps far back: the node takes that as a new clock, not a late frame."""
+    g, _, client = graph
+    client._sec = 100
+    send_and_wait(g, client)
+    client._sec = 0
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"

@@ -12,8 +12,11 @@ from dataclasses import dataclass
 from typing import Any, Iterable
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, SetParametersResult
+from rclpy.exceptions import ParameterNotDeclaredException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+
+import sepso_msgs_json
 
 
 @dataclass(frozen=True)
@@ -58,3 +61,34 @@ def refuse(reason: str) -> SetParametersResult:
 
 def accept() -> SetParametersResult:
     return SetParametersResult(successful=True)
+
+
+def check_frame_id(frame_id) -> None:
+    """``ValueError`` unless ``frame_id`` is one an obstacle message may carry (so frames in it can arrive)."""
+    try:
+        sepso_msgs_json.check_frame_id(frame_id)
+    except sepso_msgs_json.ObstacleMessageError as exc:
+        raise ValueError(f"frame_id {frame_id!r}: {exc.reason}") from exc
+
+
+class NamesUndeclared:
+    """Node mixin: setting an undeclared parameter is refused with its name.
+
+    rclpy 7.1.6 builds its ParameterNotDeclaredException from a generator that
+    ``any()`` has already used up, so the reason the parameter service returns
+    reads "undeclared parameter(s): []".  Both entry points the service calls
+    check first and raise one that names the parameters.
+    """
+
+    def set_parameters(self, parameter_list):
+        self._refuse_undeclared(parameter_list)
+        return super().set_parameters(parameter_list)
+
+    def set_parameters_atomically(self, parameter_list):
+        self._refuse_undeclared(parameter_list)
+        return super().set_parameters_atomically(parameter_list)
+
+    def _refuse_undeclared(self, parameter_list) -> None:
+        names = sorted({p.name for p in parameter_list if isinstance(p, Parameter) and not self.has_parameter(p.name)})
+        if names and not self._allow_undeclared_parameters:
+            raise ParameterNotDeclaredException(names)

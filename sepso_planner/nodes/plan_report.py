@@ -26,6 +26,7 @@ class NodeStatus(enum.IntEnum):
     NO_OBSTACLES = 12
     WRONG_FRAME = 13
     INVALID_OBSTACLES = 14
+    STALE_FRAME = 15
     WARMING_UP = 20
     READY = 21
 

@@ -36,10 +36,14 @@ from . import planner_params as pp
 from .conversions import path_message, pose_xy, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
 from .markers import plan_markers
-from .parameters import accept, declare, refuse, values_after
+from .parameters import NamesUndeclared, accept, declare, refuse, values_after
 from .plan_report import NodeStatus
 from .qos import DIAGNOSTICS_QOS, GOAL_QOS, STATE_QOS
 from .spin import run_node
+
+# An obstacle frame stamped this much before the newest one is a clock reset (sim or bag restarted),
+# not a late frame: it is taken, and the frames after it are compared with it.
+CLOCK_RESET_S = 5.0
 
 # A late subscriber to plan_status still learns the node's latest state (e.g. READY).
 STATUS_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -52,7 +56,7 @@ def _ros_header(array) -> Header:
     return header
 
 
-class PlannerNode(Node):
+class PlannerNode(NamesUndeclared, Node):
     """Adapter between topics and :class:`sepso_planner.engine.planner.Planner`."""
 
     def __init__(self, **kwargs):
@@ -65,6 +69,7 @@ class PlannerNode(Node):
         self._scene_key = None
         self._pending: Header | None = None  # obstacle frame waiting to be planned
         self._previous_frame: tuple[int, int] | None = None
+        self._newest: tuple[int, int] | None = None  # stamp of the newest obstacle frame taken
         self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
         self._start: PoseStamped | None = None
         self._goal: PoseStamped | None = None
@@ -154,10 +159,24 @@ class PlannerNode(Node):
             self._refuse_obstacles(exc)
             return
         header = _ros_header(array)
+        stamp = stamp_tuple(header.stamp)
+        if self._is_stale(stamp):
+            self._stats.stale_frames += 1
+            self._status(NodeStatus.STALE_FRAME, stamp, f"stamped before the newest frame {self._newest}; not planned",
+                         stale_frames=self._stats.stale_frames)
+            return
+        self._newest = stamp
         self._scene_msg, self._scene = array, None
-        if self._p["plan_rate_hz"] == 0.0 and stamp_tuple(header.stamp) != self._answered:
+        if self._p["plan_rate_hz"] == 0.0 and stamp != self._answered:
             self._pending = header
             self._try_plan()
+
+    def _is_stale(self, stamp: tuple[int, int]) -> bool:
+        """Whether an obstacle frame stamped ``stamp`` is older than the newest one taken (a clock reset is not)."""
+        if self._newest is None or stamp >= self._newest:
+            return False
+        behind_s = (self._newest[0] - stamp[0]) + (self._newest[1] - stamp[1]) * 1e-9
+        return behind_s <= CLOCK_RESET_S
 
     def _refuse_obstacles(self, exc: sepso_msgs_json.ObstacleMessageError) -> None:
         """Count and log a bad obstacle message; the last good scene stays in use."""
@@ -228,9 +247,10 @@ class PlannerNode(Node):
             code = NodeStatus.NO_START if self._start is None else NodeStatus.NO_GOAL
             self._answer(code, frame, f"no {code.name[3:].lower()} received yet")
             return
-        frame_ids = {self._start.header.frame_id, self._goal.header.frame_id} - {"", self._p["frame_id"]}
-        if frame_ids:
-            self._answer(NodeStatus.WRONG_FRAME, frame, f"start/goal in {sorted(frame_ids)}, expected '{self._p['frame_id']}'")
+        wrong = [f"{name} in {pose.header.frame_id!r}" for name, pose in (("start", self._start), ("goal", self._goal))
+                 if pose.header.frame_id != self._p["frame_id"]]
+        if wrong:
+            self._answer(NodeStatus.WRONG_FRAME, frame, f"{' and '.join(wrong)}, expected '{self._p['frame_id']}'")
             return
         scene = self._current_scene()
         result = self._engine_for(scene).plan(scene, pose_xy(self._start), pose_xy(self._goal))

@@ -15,9 +15,10 @@ from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.scene import Bounds
 
-from .parameters import ParamSpec
+from .parameters import ParamSpec, check_frame_id
 
 DEFAULT_HYPERPARAMS = "paper_sepso_path"
+MIN_PLAN_RATE_HZ = 0.01  # a timer period must fit rclpy's nanosecond integer; one plan per 100 s is slow enough
 
 PARAMS = (
     ParamSpec("groups", 8, "G: swarm groups, one hyper-parameter row each", (1, 256)),
@@ -109,5 +110,6 @@ def validate(values: dict) -> None:
     engine_config(values)
     load_hyper(values)
     bounds(values)
-    if not values["frame_id"]:
-        raise ValueError("frame_id must not be empty")
+    check_frame_id(values["frame_id"])
+    if 0.0 < values["plan_rate_hz"] < MIN_PLAN_RATE_HZ:
+        raise ValueError(f"plan_rate_hz must be 0 (a plan per frame) or at least {MIN_PLAN_RATE_HZ}, got {values['plan_rate_hz']}")

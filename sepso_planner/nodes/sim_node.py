@@ -31,7 +31,7 @@ from sepso_sim.follow import advance_along
 from . import plan_report
 from .conversions import path_points, pose_stamped, stamp_tuple
 from .markers import obstacle_markers
-from .parameters import ParamSpec, accept, declare, refuse, values_after
+from .parameters import NamesUndeclared, ParamSpec, accept, check_frame_id, declare, refuse, values_after
 from .qos import STATE_QOS
 from .spin import run_node
 
@@ -48,22 +48,13 @@ PARAMS = (
 )
 
 
-def _check_frame_id(frame_id: str) -> None:
-    """``ValueError`` unless ``frame_id`` is one an obstacle message may carry."""
-    header = sepso_msgs_json.Header(sepso_msgs_json.Stamp(0, 0), frame_id)
-    try:
-        sepso_msgs_json.encode(sepso_msgs_json.ObstacleArray(header, ()))
-    except sepso_msgs_json.ObstacleMessageError as exc:
-        raise ValueError(f"frame_id: {exc.reason}") from exc
-
-
-class SimNode(Node):
+class SimNode(NamesUndeclared, Node):
     """Steps a :class:`DynamicScene` and publishes each frame."""
 
     def __init__(self, **kwargs):
         super().__init__("sim", **kwargs)
         self._p = declare(self, PARAMS)
-        _check_frame_id(self._p["frame_id"])
+        check_frame_id(self._p["frame_id"])
         self._sim = DynamicScene(self._load(self._p["scenario"], self._p["seed"]))
         self._latest_plan: np.ndarray | None = None  # (P, 2)
         self._planner_seen = False  # a plan or a final plan_status has arrived
@@ -100,7 +91,7 @@ class SimNode(Node):
     def _validate(self, changes: list[Parameter]):
         new = values_after(self, PARAMS, changes)
         try:
-            _check_frame_id(new["frame_id"])
+            check_frame_id(new["frame_id"])
             if any(p.name in ("scenario", "seed") for p in changes):
                 self._load(new["scenario"], new["seed"])
         except (ValueError, OSError) as exc:
