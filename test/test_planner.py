@@ -189,6 +189,25 @@ def test_compiled_plans_do_not_recompile_when_the_obstacle_count_changes():
         torch._dynamo.config.error_on_recompile = False
 
 
+def test_penalty_clearance_and_prediction_values_change_without_a_recompile():
+    """alpha, beta, the robot radius and the prediction's numbers reach the compiled step as tensors."""
+    moving = Obstacle("wall", WALL.polygon, (0.05, 0.0))
+    cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32,
+                        refine_rounds=1, prediction_horizon_s=2.0)
+    p = planner(cfg)
+    p.warmup(Scene((moving,), BOUNDS))
+    changes = [dict(alpha=0.5), dict(beta=3.0), dict(prediction_weight=0.7), dict(robot_speed=0.5),
+               dict(prediction_horizon_s=3.0), dict(prediction_spread=0.1)]
+    torch._dynamo.config.error_on_recompile = True
+    try:
+        for change in changes:
+            p.config = p.config.with_changes(**change)
+            assert p.plan(Scene((moving,), BOUNDS), (0.5, 0.5), (3.7, 0.5)).iterations > 0
+        assert p.plan(Scene((moving,), BOUNDS, 0.07), (0.5, 0.5), (3.7, 0.5)).iterations > 0
+    finally:
+        torch._dynamo.config.error_on_recompile = False
+
+
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")
 def test_cuda_gives_a_free_path_too():
     result = planner(SMALL.with_changes(device="cuda")).plan(Scene((WALL,), BOUNDS, 0.05), (1.0, 0.5), (3.0, 0.5))

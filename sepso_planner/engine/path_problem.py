@@ -28,10 +28,11 @@ class Prediction(NamedTuple):
     edge_d: torch.Tensor  # (E, 2)
     edge_valid: torch.Tensor  # (E,) bool
     edge_v: torch.Tensor  # (E, 2) m/s
-    speed: float  # robot speed along the path, m/s
-    horizon: float  # seconds
-    weight: float  # α_p, metres
-    spread: float = 0.0  # m/s: clearance growth for obstacles that may change velocity
+    # Numbers or () tensors (the planner passes tensors, so a compiled step takes new values as they are).
+    speed: float | torch.Tensor  # robot speed along the path, m/s
+    horizon: float | torch.Tensor  # seconds
+    weight: float | torch.Tensor  # α_p, metres
+    spread: float | torch.Tensor = 0.0  # m/s: clearance growth for obstacles that may change velocity
 
 
 class PathTensors(NamedTuple):

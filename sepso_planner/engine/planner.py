@@ -87,6 +87,33 @@ class Planner:
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
         self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
+        self._scalars: dict[str, tuple[float, torch.Tensor]] = {}  # role -> (value, () tensor holding it)
+
+    @property
+    def capacity(self) -> int:
+        """Obstacle edges this engine's tensors are padded to (fixed when ``config.edge_capacity`` is set)."""
+        return self._capacity
+
+    def take_memory(self, other: "Planner") -> None:
+        """Continue ``other``'s stream: its previous path (PI) and its last finish time (the time budget)."""
+        if other.config.waypoints == self.config.waypoints:
+            self._prior = other._prior
+        self._finish_s = other._finish_s
+
+    def _scalar(self, role: str, value: float) -> torch.Tensor:
+        """The () tensor of ``role`` (alpha, radius, ...) holding ``value``, refilled in place when it changes.
+
+        torch.compile specialises on Python floats: a new alpha or robot radius
+        would otherwise compile the whole step again.  One tensor per role, as
+        the compiled step also guards on which of its inputs are the same tensor.
+        """
+        held = self._scalars.get(role)
+        if held is None:
+            held = (value, torch.tensor(value, dtype=self.dtype, device=self.device))
+        elif held[0] != value:
+            held = (value, held[1].fill_(value))
+        self._scalars[role] = held
+        return held[1]
 
     def reset(self, seed: int | None = None) -> None:
         """Forget the previous path (the next plan seeds PI around the straight line); reseed if ``seed`` is given."""
@@ -103,7 +130,7 @@ class Planner:
             start, goal = np.array(b.lower), np.array(b.upper)
             problem = self._problem_tensors(scene, start, goal)
             line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
-            self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
+            self._polish_best(line.expand(self._candidate_count(), -1), problem, self._scalar("radius", scene.robot_radius))
         self.reset()
         self._finish_s = 0.0  # it timed the polish's compilation, not a plan's finish
         return time.perf_counter() - t0
@@ -122,7 +149,8 @@ class Planner:
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         deadline = t0 + self.config.time_budget_s if self.config.time_budget_s > 0 else math.inf
-        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius, deadline)
+        radius = self._scalar("radius", scene.robot_radius)
+        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, radius, deadline)
         finish_t0 = time.perf_counter()
         result = self._result(state, best, problem, scene, iterations, reason, t0)
         self._finish_s = time.perf_counter() - finish_t0
@@ -146,8 +174,9 @@ class Planner:
             return None
         mt = scene.to_tensors(capacity, self.device, self.dtype, moving_only=True)
         return Prediction(
-            mt.edge_c, mt.edge_d, mt.edge_valid, mt.edge_v, cfg.robot_speed, cfg.prediction_horizon_s,
-            cfg.prediction_weight, cfg.prediction_spread,
+            mt.edge_c, mt.edge_d, mt.edge_valid, mt.edge_v,
+            speed=self._scalar("speed", cfg.robot_speed), horizon=self._scalar("horizon", cfg.prediction_horizon_s),
+            weight=self._scalar("weight", cfg.prediction_weight), spread=self._scalar("spread", cfg.prediction_spread),
         )
 
     def _check_request(self, scene, problem, start, goal):
@@ -157,7 +186,7 @@ class Planner:
             if not scene.bounds.contains(*p):
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
         points = torch.stack([problem.start, problem.goal])
-        hits = points_in_collision(points, problem, scene.robot_radius, self._kernel).tolist()
+        hits = points_in_collision(points, problem, self._scalar("radius", scene.robot_radius), self._kernel).tolist()
         if hits[0]:
             return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
         if hits[1]:
@@ -217,9 +246,8 @@ class Planner:
         for k in range(budget):
             w = swarm.inertia(params, k, budget)
             r = self._uniform(3, 1, cfg.groups, cfg.particles)
-            state, best = self._iteration(
-                state, best, problem, params, w, r, lower, upper, cfg.alpha, cfg.beta, radius
-            )
+            alpha, beta = self._scalar("alpha", cfg.alpha), self._scalar("beta", cfg.beta)
+            state, best = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
             tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
             history.append(tbest_f)
             if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
@@ -232,7 +260,7 @@ class Planner:
         return state, best, budget, StopReason.MAX_ITERATIONS
 
     def _result(self, state, best, problem, scene, iterations, reason, t0) -> PlanResult:
-        radius = scene.robot_radius
+        radius = self._scalar("radius", scene.robot_radius)
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
         full = None
@@ -255,14 +283,14 @@ class Planner:
             elapsed_s=time.perf_counter() - t0, message=message,
         )
 
-    def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: float) -> tuple[int, float]:
+    def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: torch.Tensor) -> tuple[int, float]:
         """``Q_p`` of one path ``(P, 2)`` and its penalty ``α_p·Q_p^β``; ``(0, 0.0)`` without prediction."""
         p = problem.prediction
         if p is None:
             return 0, 0.0
         px, py = to_lanes(torch.as_tensor(full, dtype=self.dtype, device=self.device)[None])  # (P, 1)
         q_p = float(predicted_contacts(px, py, p, radius)[0])
-        return int(q_p), p.weight * q_p**self.config.beta
+        return int(q_p), self.config.prediction_weight * q_p**self.config.beta
 
     def _candidate_count(self) -> int:
         """How many paths are polished: the best free one, plus each group's best if configured."""
@@ -274,7 +302,7 @@ class Planner:
         ends = problem.start.expand(c, 1, 2), problem.goal.expand(c, 1, 2)
         return torch.cat([ends[0], x.reshape(c, 2, w).transpose(1, 2), ends[1]], dim=1)
 
-    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> np.ndarray | None:
+    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: torch.Tensor) -> np.ndarray | None:
         """The best polished candidate ``(C, D)`` that passes the exact check, or None if none does.
 
         Best is shortest; with prediction, the raw candidates compete too and
@@ -290,7 +318,7 @@ class Planner:
             paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem, radius, self._kernel)])
             px, py = to_lanes(paths)  # (P, 2C): the polished, then the raw
             scores = torch.cat([scores, path_length_lanes(px[:, c:], py[:, c:])])
-            scores = scores + prediction_penalty(px, py, problem.prediction, self.config.beta, radius)
+            scores = scores + prediction_penalty(px, py, problem.prediction, self._scalar("beta", self.config.beta), radius)
         scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,) or (2C,)
         pick = scores.argmin().view(1)
         answer = torch.cat([scores.index_select(0, pick), paths.index_select(0, pick).reshape(-1)])
