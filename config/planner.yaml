@@ -2,16 +2,18 @@
 # Units are SI (metres, seconds). The defaults here equal the node's declared defaults; a test keeps them in step.
 planner:
   ros__parameters:
-    # swarm shape (a change rebuilds and recompiles the engine)
-    groups: 8                 # G, one hyper-parameter row each
-    particles: 170            # N per group
-    waypoints: 8              # W free waypoints between start and goal
+    # (compiled) marks what is compiled into the engines: a change builds new ones on a worker
+    # thread while the old ones plan; everything else applies to the engines in use at once.
+    groups: 8                 # (compiled) G, one hyper-parameter row each
+    particles: 170            # (compiled) N per group
+    waypoints: 8              # (compiled) W free waypoints between start and goal
+    device: auto              # (compiled) auto = CUDA when present, else CPU
+    compile: true             # (compiled) torch.compile at start-up (warm-up), then fast plans
+    edge_capacities: [32, 256, 1024]  # (compiled) at start-up, ready after the first; paper 32, crowded 256, large 1024 edges
+    max_edges: 1024           # a scene with more obstacle edges gets TOO_MANY_EDGES, not a plan
     hyperparams_file: ''      # '' = paper_sepso_path (Table hyper8path); a shipped set name or a YAML path
-    device: auto              # auto = CUDA when present, else CPU
     torch_threads: 1          # 0 = torch's default; 1 holds up best when cores are shared
-    compile: true             # torch.compile at start-up (warm-up), then fast plans
-    edge_capacity: 32         # obstacle edges the compiled kernel is sized for (the paper scene: 32; grows if exceeded)
-    seed: 0
+    seed: 0                   # a change reseeds (and forgets the previous path)
     # iterations, PI and AT
     max_iterations: 0         # 0 = 50 with AT, 30 without
     use_pi: true
@@ -27,11 +29,11 @@ planner:
     beta: 4.0
     robot_radius: 0.0         # clearance, metres
     shortcut: true            # polish the answer: shortcut + corner tightening (false: the paper's raw path)
-    refine_rounds: 8          # tightening sweeps (0 = shortcut only)
-    polish_group_bests: true  # polish every group's best too; publish the shortest free one
+    refine_rounds: 8          # (compiled) tightening sweeps (0 = shortcut only)
+    polish_group_bests: true  # (compiled) polish every group's best too; publish the shortest free one
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
     # path at robot_speed meets obstacles keeping their velocities within the horizon
-    prediction_horizon_s: 0.0 # seconds; 0 = off
+    prediction_horizon_s: 0.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
     prediction_spread: 0.0    # m/s: the predicted clearance grows by this per second

@@ -5,6 +5,7 @@ from __future__ import annotations
 import gc
 import json
 import math
+import time
 from pathlib import Path
 
 import pytest
@@ -45,7 +46,8 @@ class Client(Node):
         self.goal = self.create_publisher(PoseStamped, "goal", STATE_QOS)
         self.plans, self.statuses, self.diagnostics = [], [], []
         self.create_subscription(PathMsg, "plan", self.plans.append, STATE_QOS)
-        self.create_subscription(String, "plan_status", lambda m: self.statuses.append(plan_report.parse(m.data)), STATUS_QOS)
+        self.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
+        self.status_times: list[float] = []  # time.monotonic() at which each status arrived
         self.create_subscription(DiagnosticArray, "/diagnostics", self.diagnostics.append, 10)
         self._sec = 0
         self.pose_frame_id = "map"
@@ -61,6 +63,10 @@ class Client(Node):
         text = raw if raw is not None else sepso_msgs_json.encode(sepso_msgs_json.from_obstacles(obstacles, stamp, frame_id))
         self.obstacles.publish(String(data=text))
         return (self._sec, 0)
+
+    def _on_status(self, msg: String) -> None:
+        self.statuses.append(plan_report.parse(msg.data))
+        self.status_times.append(time.monotonic())
 
     def final_status(self, stamp):
         for doc in reversed(self.statuses):
@@ -207,7 +213,7 @@ def test_parameters_load_from_a_params_file(tmp_path):
     try:
         node = g.add(PlannerNode(context=g.context))
         assert node.get_parameter("particles").value == 20 and node.get_parameter("delta").value == 0.25
-        assert node._planner.config.particles == 20 and node._planner.config.delta == 0.25
+        assert node._pool.base.config.particles == 20 and node._pool.base.config.delta == 0.25
     finally:
         g.close()
 
@@ -216,16 +222,19 @@ def test_a_valid_runtime_change_takes_effect_before_the_next_plan(graph):
     g, planner, client = graph
     result = planner.set_parameters([Parameter("delta", value=0.3), Parameter("particles", value=16)])
     assert all(r.successful for r in result)
-    send_and_wait(g, client)
-    assert planner._planner.config.delta == 0.3 and planner._planner.config.particles == 16
+    assert planner._pool.base.config.delta == 0.3  # no rebuild needed: the engines in use take it
+    assert g.spin_until(lambda: planner._pool.base.config.particles == 16, timeout=15.0)  # built off the executor
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
 
 
 def test_prediction_switched_on_at_runtime_plans_with_it(graph):
     g, planner, client = graph
     result = planner.set_parameters([Parameter("prediction_horizon_s", value=3.0), Parameter("robot_speed", value=0.5)])
     assert all(r.successful for r in result)
+    assert g.spin_until(lambda: planner._pool.base.config.predicts, timeout=15.0)  # switching it on is a rebuild
     _, status = send_and_wait(g, client)
-    assert planner._planner.config.predicts and planner._planner.config.robot_speed == 0.5
+    assert planner._pool.base.config.robot_speed == 0.5
     assert status["status"] == "OK" and status["predicted_contacts"] == 0
 
 
@@ -309,5 +318,57 @@ def test_a_clock_reset_is_not_stale(graph):
     client._sec = 100
     send_and_wait(g, client)
     client._sec = 0
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
+
+
+# -- heavy scenes: engines are built off the executor ----------------------------
+
+
+def crates(count: int) -> tuple[Obstacle, ...]:
+    """``count`` 10 cm squares in the top-left corner, clear of the diagonal from (0.5, 0.5) to (3.5, 3.5)."""
+    return tuple(
+        Obstacle(f"crate{k}", ((x, y), (x + 0.1, y), (x + 0.1, y + 0.1), (x, y + 0.1)))
+        for k in range(count) for x, y in [(0.1 + 0.2 * (k % 6), 2.8 + 0.2 * (k // 6))]
+    )
+
+
+@pytest.fixture
+def small_engine_graph():
+    g = Graph()
+    planner = g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("edge_capacities", value=[32])]))
+    client = g.add(Client(context=g.context))
+    assert g.spin_until(client.connected, timeout=10.0)
+    yield g, planner, client
+    g.close()
+
+
+def test_a_scene_of_three_times_the_compiled_edges_gets_a_status_at_once_then_plans(small_engine_graph):
+    g, planner, client = small_engine_graph
+    _, before = send_and_wait(g, client)
+    assert before["status"] == "OK" and planner._pool.capacities == [32]
+    heavy = (BOX,) + crates(23)  # 96 edges
+    sent = time.monotonic()
+    stamp = client.send(obstacles=heavy)
+    assert g.spin_until(lambda: any(d.get("frame_stamp") == {"sec": stamp[0], "nanosec": 0} for d in client.statuses), 5.0)
+    k = next(i for i, d in enumerate(client.statuses) if d.get("frame_stamp") == {"sec": stamp[0], "nanosec": 0})
+    assert client.statuses[k]["status"] == "REBUILDING" and "96 obstacle edges" in client.statuses[k]["message"]
+    assert client.status_times[k] - sent < 0.1
+    # once the engine for 128 edges is in, the waiting frame is planned without another one arriving
+    assert g.spin_until(lambda: (client.final_status(stamp) or {}).get("status") == "OK", timeout=30.0)
+    assert planner._pool.capacities == [32, 128]
+    assert any(d["status"] == "ENGINE_BUILT" and d.get("capacity") == 128 for d in client.statuses)
+    _, after = send_and_wait(g, client)  # the small scene again: the small engine again
+    assert after["status"] == "OK" and planner._pool.engine_for(4).capacity == 32
+    assert after["plan_time_ms"] < 2 * before["plan_time_ms"] + 20
+
+
+def test_a_scene_beyond_max_edges_is_refused_without_building_anything(small_engine_graph):
+    g, planner, client = small_engine_graph
+    (result,) = planner.set_parameters([Parameter("max_edges", value=64)])
+    assert result.successful
+    _, status = send_and_wait(g, client, obstacles=(BOX,) + crates(23))
+    assert status["status"] == "TOO_MANY_EDGES" and "max_edges 64" in status["message"]
+    assert planner._pool.building() == [] and planner._pool.capacities == [32]
     _, status = send_and_wait(g, client)
     assert status["status"] == "OK"

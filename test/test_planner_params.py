@@ -13,10 +13,35 @@ def test_the_defaults_configure_the_paper_planner_without_prediction():
     assert not cfg.predicts
 
 
-def test_prediction_parameters_reach_the_engine_and_rebuild_it():
-    cfg = planner_params.engine_config({**DEFAULTS, "prediction_horizon_s": 4.0, "robot_speed": 0.5})
+def test_prediction_parameters_reach_the_engine_and_only_switching_it_on_or_off_rebuilds():
+    on = {**DEFAULTS, "prediction_horizon_s": 4.0, "robot_speed": 0.5}
+    cfg = planner_params.engine_config(on)
     assert cfg.predicts and cfg.prediction_horizon_s == 4.0 and cfg.robot_speed == 0.5
-    assert {"prediction_horizon_s", "prediction_weight", "robot_speed", "prediction_spread"} <= planner_params.REBUILD
+    assert planner_params.needs_rebuild(DEFAULTS, on)
+    for name, value in [("prediction_horizon_s", 2.0), ("prediction_weight", 1.0), ("robot_speed", 0.2),
+                        ("prediction_spread", 0.1), ("alpha", 0.5), ("robot_radius", 0.1), ("seed", 7),
+                        ("hyperparams_file", "evolved_path"), ("torch_threads", 2)]:
+        assert not planner_params.needs_rebuild(on, {**on, name: value}), name
+
+
+@pytest.mark.parametrize("name, value", [("particles", 20), ("waypoints", 6), ("refine_rounds", 2),
+                                         ("edge_capacities", [64]), ("compile", False)])
+def test_what_is_compiled_into_the_engine_rebuilds_it(name, value):
+    assert planner_params.needs_rebuild(DEFAULTS, {**DEFAULTS, name: value})
+
+
+def test_an_engine_takes_new_values_but_keeps_what_it_was_compiled_with():
+    built = planner_params.engine_config(DEFAULTS, 256)
+    changed = {**DEFAULTS, "particles": 20, "alpha": 0.6, "prediction_horizon_s": 3.0, "delta": 0.2}
+    cfg = planner_params.applied_config(built, changed)
+    assert (cfg.particles, cfg.edge_capacity, cfg.predicts) == (170, 256, False)  # compiled: they wait for a rebuild
+    assert (cfg.alpha, cfg.delta) == (0.6, 0.2)
+
+
+@pytest.mark.parametrize("value", [[], [0], [32, 2**21]])
+def test_bad_edge_capacities_are_refused(value):
+    with pytest.raises(ValueError, match="edge_capacities"):
+        planner_params.validate({**DEFAULTS, "edge_capacities": value})
 
 
 @pytest.mark.parametrize("name, value", [("robot_speed", 0.0), ("prediction_horizon_s", -1.0), ("prediction_spread", -0.1)])

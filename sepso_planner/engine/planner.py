@@ -37,6 +37,9 @@ from .refine import polish
 from .status import PlanResult, PlanStatus, StopReason
 
 
+RECOMPILE_LIMIT = 64  # compiled variants per function that a process of engines may need
+
+
 class FreeBest(NamedTuple):
     """The best collision-free particle seen during one plan."""
 
@@ -79,6 +82,10 @@ class Planner:
         self._generator.manual_seed(config.seed)
         step = iteration or tensor_iteration
         self._kernel = contact_count_lanes  # the exact check for the few paths outside the swarm
+        if config.compile:
+            # Each edge capacity, swarm size and prediction setting is a compiled variant of the same
+            # functions; past dynamo's default of 8 it would silently run them uncompiled.
+            torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, RECOMPILE_LIMIT)
         if config.compile and iteration is None:
             step = torch.compile(step, dynamic=False, fullgraph=True)
             self._kernel = torch.compile(contact_count_lanes, dynamic=False, fullgraph=True)

@@ -24,6 +24,7 @@ class PlanStatistics:
         self.plans = 0
         self.invalid_messages = 0
         self.stale_frames = 0
+        self.engine_builds = 0
         self.warmup_s = 0.0
 
     def record(self, result: PlanResult) -> None:
@@ -63,7 +64,8 @@ def diagnostic_array(stats: PlanStatistics, stamp, node_name: str) -> Diagnostic
     """One ``DiagnosticStatus`` named after the node with the window's figures as key/values."""
     summary = stats.summary()
     level, message = _level(summary)
-    values = {**summary, "plans": stats.plans, "invalid_messages": stats.invalid_messages, "stale_frames": stats.stale_frames, "warmup_s": stats.warmup_s}
+    values = {**summary, "plans": stats.plans, "invalid_messages": stats.invalid_messages, "stale_frames": stats.stale_frames,
+              "engine_builds": stats.engine_builds, "warmup_s": stats.warmup_s}
     status = DiagnosticStatus(
         level=level, name=f"{node_name.lstrip('/')}: planning", message=message, hardware_id="sepso_planner",
         values=[KeyValue(key=k, value=f"{v:.6g}" if isinstance(v, float) else str(v)) for k, v in values.items()],

@@ -27,8 +27,12 @@ class NodeStatus(enum.IntEnum):
     WRONG_FRAME = 13
     INVALID_OBSTACLES = 14
     STALE_FRAME = 15
+    REBUILDING = 16  # no engine built yet for this frame's edge count: one is being built
+    TOO_MANY_EDGES = 17  # more obstacle edges than max_edges
+    NO_ENGINE = 18  # the engine for this frame's edge count could not be built
     WARMING_UP = 20
     READY = 21
+    ENGINE_BUILT = 22  # an engine built on the worker thread is in use (or failed: see message)
 
 
 def _finite_or_none(value: float) -> float | None:

@@ -16,6 +16,7 @@ the one before it: stale frames are skipped, never queued.
 from __future__ import annotations
 
 import gc
+from collections import deque
 
 import torch
 from geometry_msgs.msg import PoseStamped
@@ -29,12 +30,13 @@ from diagnostic_msgs.msg import DiagnosticArray
 
 import sepso_msgs_json
 from sepso_planner.engine.planner import Planner
-from sepso_planner.engine.scene import Scene, edge_capacity_for
+from sepso_planner.engine.scene import Scene
 
 from . import plan_report
 from . import planner_params as pp
 from .conversions import path_message, pose_xy, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
+from .engine_pool import Built, EnginePool
 from .markers import plan_markers
 from .parameters import NamesUndeclared, accept, declare, refuse, values_after
 from .plan_report import NodeStatus
@@ -74,13 +76,16 @@ class PlannerNode(NamesUndeclared, Node):
         self._start: PoseStamped | None = None
         self._goal: PoseStamped | None = None
         self._sync_timer = None
-        self._rebuild_needed = self._reconfigure_needed = False
+        self._waiting: Header | None = None  # the newest frame, if it waits for an engine to be built
+        self._built: deque[Built] = deque()  # builds the worker finished, for the executor to take
+        self._built_guard = self.create_guard_condition(self._take_built)
+        self._pool = EnginePool(build_engine, apply_values, self._p, on_built=self._on_built)
         self._pub_plan = self.create_publisher(Path, "plan", STATE_QOS)
         self._pub_markers = self.create_publisher(MarkerArray, "plan_markers", STATE_QOS)
         self._pub_status = self.create_publisher(String, "plan_status", STATUS_QOS)
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
-        self._replace_planner()
+        self._start_engines()
         self.create_subscription(String, "obstacles", self._on_obstacles, STATE_QOS)
         self.create_subscription(PoseStamped, "start", self._on_start, STATE_QOS)
         self.create_subscription(PoseStamped, "goal", self._on_goal, GOAL_QOS)
@@ -88,33 +93,38 @@ class PlannerNode(NamesUndeclared, Node):
         self.add_post_set_parameters_callback(self._apply)
         self._diag_timer = self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics)
         self._plan_timer = self._make_plan_timer()
-        self._status(NodeStatus.READY, None, f"ready on {self._planner.device} after {self._stats.warmup_s:.1f} s warm-up")
-        self.get_logger().info(f"ready: {self._planner.config.groups}x{self._planner.config.particles} particles "
-                               f"on {self._planner.device}, warm-up {self._stats.warmup_s:.1f} s")
+        engine = self._pool.base
+        self._status(NodeStatus.READY, None, f"ready on {engine.device} after {self._stats.warmup_s:.1f} s warm-up")
+        self.get_logger().info(f"ready: {engine.config.groups}x{engine.config.particles} particles on {engine.device}, "
+                               f"engines for {self._pool.capacities} edges, warm-up {self._stats.warmup_s:.1f} s")
 
     # -- engine --------------------------------------------------------------
 
-    def _replace_planner(self, capacity: int | None = None) -> None:
-        """Build the engine, drop the old one, and put what survives out of the garbage collector's reach.
+    def _start_engines(self) -> None:
+        """Build the ladder of engines before the first plan, saying on plan_status how far it got."""
+        self._apply_threads()
 
-        torch and the compiled engine leave some 450k objects behind; a full
-        collection walking them pauses the node for about 180 ms, longer than
-        five frames at 30 Hz.  Frozen, they are skipped (a full collection then
-        takes microseconds), and the collector still frees what frames allocate.
+        def progress(capacity: int, seconds: float) -> None:
+            self._status(NodeStatus.WARMING_UP, None, f"engine for {capacity} edges compiled in {seconds:.1f} s",
+                         capacity=capacity, build_s=round(seconds, 3))
+
+        self._stats.warmup_s = self._pool.start(pp.ladder(self._p), progress)
+        self._freeze_heap()
+
+    @staticmethod
+    def _freeze_heap() -> None:
+        """Put what the engines left behind out of the garbage collector's reach.
+
+        torch and a compiled engine leave some 450k objects; a full collection
+        walking them pauses the node for about 180 ms, longer than five frames
+        at 30 Hz.  Frozen, they are skipped, and the collector still frees what
+        frames allocate.  An engine that is replaced is freed by reference counting.
         """
-        self._planner = self._build_planner(capacity)
-        gc.unfreeze()  # the previous engine, frozen with the rest, can go now
-        gc.collect()
         gc.freeze()
 
-    def _build_planner(self, capacity: int | None = None) -> Planner:
-        """A new engine from the current parameters, compiled and warmed up before it is used."""
-        values = dict(self._p, edge_capacity=max(capacity or 0, self._p["edge_capacity"]))
-        if values["torch_threads"] > 0:
-            torch.set_num_threads(values["torch_threads"])
-        planner = Planner(pp.engine_config(values), pp.load_hyper(values))
-        self._stats.warmup_s = planner.warmup(Scene((), pp.bounds(values)))
-        return planner
+    def _apply_threads(self) -> None:
+        if self._p["torch_threads"] > 0:
+            torch.set_num_threads(self._p["torch_threads"])
 
     def _validate(self, changes: list[Parameter]):
         try:
@@ -124,31 +134,46 @@ class PlannerNode(NamesUndeclared, Node):
         return accept()
 
     def _apply(self, changes: list[Parameter]) -> None:
-        """Take validated changes; the engine itself is rebuilt or reconfigured before the next plan."""
-        self._p = values_after(self, pp.PARAMS, changes)
+        """Take validated changes: engines in use take them now, or new ones are built off this thread."""
+        before, self._p = self._p, values_after(self, pp.PARAMS, changes)
         names = {p.name for p in changes}
-        self._rebuild_needed |= bool(names & pp.REBUILD)
-        self._reconfigure_needed = True
+        if "torch_threads" in names:
+            self._apply_threads()
+        if pp.needs_rebuild(before, self._p):
+            capacities = pp.ladder(self._p)
+            if "edge_capacities" not in names:  # keep the capacities scenes needed so far
+                capacities = sorted(set(capacities) | set(self._pool.capacities))
+            self._pool.rebuild(self._p, capacities)
+            self.get_logger().info(f"parameters {sorted(names & pp.REBUILD) or ['prediction on/off']} changed: "
+                                   f"building engines for {capacities} edges; the current ones plan meanwhile")
+        else:
+            self._pool.reconfigure(self._p)
         if "plan_rate_hz" in names:
             if self._plan_timer is not None:
                 self._plan_timer.cancel()
             self._plan_timer = self._make_plan_timer()
 
-    def _engine_for(self, scene: Scene) -> Planner:
-        """The engine to plan ``scene`` with, rebuilt if parameters or the edge count require it."""
-        capacity = self._planner.config.edge_capacity
-        if scene.num_edges > capacity:
-            self.get_logger().warning(f"{scene.num_edges} obstacle edges exceed the compiled capacity {capacity}; recompiling")
-            self._replace_planner(edge_capacity_for(scene.num_edges))
-            self._rebuild_needed = False
-        elif self._rebuild_needed:
-            self.get_logger().info("parameters changed: rebuilding the planner")
-            self._replace_planner()
-            self._rebuild_needed = False
-        elif self._reconfigure_needed:
-            self._planner.config = pp.engine_config(dict(self._p, edge_capacity=capacity))
-        self._reconfigure_needed = False
-        return self._planner
+    def _on_built(self, built: Built) -> None:
+        """From the pool's worker thread: note the build and wake the executor (guard conditions are thread-safe)."""
+        self._built.append(built)
+        self._built_guard.trigger()
+
+    def _take_built(self) -> None:
+        """On the executor: report finished builds, freeze the heap, and plan a frame that waited for one."""
+        while self._built:
+            built = self._built.popleft()
+            if built.error:
+                self.get_logger().error(f"building the engine for {built.capacity} edges failed: {built.error}")
+                self._status(NodeStatus.ENGINE_BUILT, None, f"engine for {built.capacity} edges failed: {built.error}")
+                continue
+            self._stats.engine_builds += 1
+            self.get_logger().info(f"engine for {built.capacity} edges ready after {built.seconds:.1f} s")
+            self._status(NodeStatus.ENGINE_BUILT, None, f"engine for {built.capacity} edges ready after {built.seconds:.1f} s",
+                         capacity=built.capacity, build_s=round(built.seconds, 3))
+        self._freeze_heap()
+        waiting, self._waiting = self._waiting, None
+        if waiting is not None and stamp_tuple(waiting.stamp) == self._newest:
+            self._plan(waiting)
 
     # -- inputs --------------------------------------------------------------
 
@@ -253,7 +278,10 @@ class PlannerNode(NamesUndeclared, Node):
             self._answer(NodeStatus.WRONG_FRAME, frame, f"{' and '.join(wrong)}, expected '{self._p['frame_id']}'")
             return
         scene = self._current_scene()
-        result = self._engine_for(scene).plan(scene, pose_xy(self._start), pose_xy(self._goal))
+        engine = self._engine_for(scene, header)
+        if engine is None:
+            return
+        result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
             self._pub_plan.publish(path_message(result.waypoints, header))
@@ -262,6 +290,21 @@ class PlannerNode(NamesUndeclared, Node):
         self._stats.record(result)
         self._answered = frame
         self._pub_status.publish(String(data=plan_report.result_document(result, frame, published)))
+
+    def _engine_for(self, scene: Scene, header: Header) -> Planner | None:
+        """The engine for ``scene``, or None with the frame answered: too many edges, or its engine not built yet."""
+        frame, edges = stamp_tuple(header.stamp), scene.num_edges
+        if edges > self._p["max_edges"]:
+            self._answer(NodeStatus.TOO_MANY_EDGES, frame, f"{edges} obstacle edges, more than max_edges {self._p['max_edges']}")
+            return None
+        engine = self._pool.engine_for(edges)
+        if engine is None:
+            failure = self._pool.failure(edges)
+            code = NodeStatus.NO_ENGINE if failure else NodeStatus.REBUILDING
+            message = failure or f"{edges} obstacle edges: building an engine for them ({self._pool.building()} queued)"
+            self._answer(code, frame, message)
+            self._waiting = None if failure else header
+        return engine
 
     def _current_scene(self) -> Scene:
         """The last good obstacle message as a Scene, converted once per message and parameter set."""
@@ -278,8 +321,29 @@ class PlannerNode(NamesUndeclared, Node):
     def _status(self, code, frame, message: str, **fields) -> None:
         self._pub_status.publish(String(data=plan_report.document(code, frame, message, **fields)))
 
+    def destroy_node(self) -> None:
+        self._pool.close()
+        super().destroy_node()
+
     def _publish_diagnostics(self) -> None:
         self._pub_diag.publish(diagnostic_array(self._stats, self.get_clock().now().to_msg(), self.get_fully_qualified_name()))
+
+
+def build_engine(values: dict, capacity: int) -> Planner:
+    """A warmed-up engine for parameter values ``values`` and ``capacity`` edges (runs on the pool's thread)."""
+    planner = Planner(pp.engine_config(values, capacity), pp.load_hyper(values))
+    planner.warmup(Scene((), pp.bounds(values)))
+    return planner
+
+
+def apply_values(engine: Planner, values: dict) -> None:
+    """Parameter values onto a built engine, as far as it can take them without a rebuild."""
+    config = pp.applied_config(engine.config, values)
+    if config.seed != engine.config.seed:
+        engine.reset(config.seed)
+    if config.groups == values["groups"]:  # a table for another group count waits for its engines
+        engine.hyper = pp.load_hyper(values)
+    engine.config = config
 
 
 def main(args: list[str] | None = None) -> int:

@@ -47,7 +47,8 @@ PARAMS = (
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
     ParamSpec("compile", True, "torch.compile the iteration (warm-up at start, then fast)"),
-    ParamSpec("edge_capacity", 32, "Obstacle edges the compiled kernel is sized for (grows, with a recompile, if exceeded)", (1, 1 << 20)),
+    ParamSpec("edge_capacities", [32, 256, 1024], "Edge capacities compiled at start-up, smallest first (the node is ready once it is); others are built on a worker thread when a scene needs them"),
+    ParamSpec("max_edges", 1024, "A scene with more obstacle edges is refused (TOO_MANY_EDGES): what one frame may cost", (1, 1 << 20)),
     ParamSpec("hyperparams_file", "", f"Hyper-parameter YAML: a path or a shipped set name (empty: {DEFAULT_HYPERPARAMS})"),
     ParamSpec("bounds", [0.05, 0.05, 3.60, 3.60], "Planning area [xmin, ymin, xmax, ymax] in frame_id, metres"),
     ParamSpec("frame_id", "map", "Frame the obstacles, start and goal must be in; the plan is published in it"),
@@ -57,13 +58,33 @@ PARAMS = (
     ParamSpec("diagnostics_period_s", 1.0, "Period of /diagnostics", (0.05, 60.0)),
 )
 
-# Changing one of these needs a new engine (new tensors shapes, device or compiled constants).
-REBUILD = {"groups", "particles", "waypoints", "device", "seed", "compile", "edge_capacity",
-           "hyperparams_file", "alpha", "beta", "robot_radius", "refine_rounds", "polish_group_bests", "torch_threads",
-           "prediction_horizon_s", "prediction_weight", "robot_speed", "prediction_spread"}
+# Engine settings compiled into its step (tensor shapes, device, loop counts): a change needs new engines.
+# So does switching prediction on or off; every other parameter applies to the engines in use.
+COMPILED = ("groups", "particles", "waypoints", "device", "compile", "refine_rounds", "polish_group_bests")
+REBUILD = set(COMPILED) | {"edge_capacities"}
+MAX_CAPACITY = 1 << 20
 
 
-def engine_config(values: dict) -> PlannerConfig:
+def needs_rebuild(before: dict, after: dict) -> bool:
+    """Whether going from parameter values ``before`` to ``after`` needs newly built engines."""
+    return any(before[n] != after[n] for n in REBUILD) or (
+        (before["prediction_horizon_s"] > 0) != (after["prediction_horizon_s"] > 0))
+
+
+def ladder(values: dict) -> list[int]:
+    """The edge capacities to compile at start-up, ascending and unique."""
+    return sorted(set(int(c) for c in values["edge_capacities"]))
+
+
+def applied_config(engine: PlannerConfig, values: dict) -> PlannerConfig:
+    """``values`` as a config for an engine already built as ``engine``: its compiled settings stay."""
+    keep = {name: getattr(engine, name) for name in COMPILED}
+    if engine.predicts != (values["prediction_horizon_s"] > 0):  # on/off changes the compiled step
+        keep["prediction_horizon_s"] = engine.prediction_horizon_s
+    return engine_config(values, engine.edge_capacity).with_changes(**keep)
+
+
+def engine_config(values: dict, capacity: int | None = None) -> PlannerConfig:
     """The engine configuration the parameter values describe; ``ValueError`` says what is wrong."""
     return PlannerConfig(
         groups=values["groups"], particles=values["particles"], waypoints=values["waypoints"],
@@ -73,7 +94,7 @@ def engine_config(values: dict) -> PlannerConfig:
         alpha=values["alpha"], beta=values["beta"], use_pi=values["use_pi"], use_at=values["use_at"],
         shortcut=values["shortcut"], refine_rounds=values["refine_rounds"],
         polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
-        edge_capacity=values["edge_capacity"], prediction_horizon_s=values["prediction_horizon_s"],
+        edge_capacity=capacity, prediction_horizon_s=values["prediction_horizon_s"],
         prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
         prediction_spread=values["prediction_spread"],
     )
@@ -108,6 +129,9 @@ def bounds(values: dict) -> Bounds:
 def validate(values: dict) -> None:
     """Raise ``ValueError`` with a reason if ``values`` cannot configure a planner."""
     engine_config(values)
+    capacities = list(values["edge_capacities"])
+    if not capacities or not all(isinstance(c, int) and 1 <= c <= MAX_CAPACITY for c in capacities):
+        raise ValueError(f"edge_capacities must be one or more integers in [1, {MAX_CAPACITY}], got {capacities}")
     load_hyper(values)
     bounds(values)
     check_frame_id(values["frame_id"])

@@ -1,0 +1,189 @@
+"""The planner node's engines: one warmed-up Planner per edge capacity, built off the planning thread.
+
+A compiled plan runs on tensors padded to a fixed edge capacity, and a new
+capacity, or a parameter that changes the compiled step (swarm sizes, device,
+polish rounds, prediction on or off), means torch.compile again: tens of
+seconds on a busy CPU.  None of that may happen inside a callback.  The pool
+keeps a ladder of engines, one per capacity, compiled at start-up, and builds
+new ones on a worker thread:
+
+- a frame is planned by the smallest built engine it fits, so after a large
+  scene the small ones go back to the small engine and plan as fast as before;
+- a frame that fits no built engine queues one and gets ``None``, at once
+  (the node answers REBUILDING); when it is built, ``on_built`` is called
+  from the worker thread (the node wakes its executor with it);
+- ``rebuild`` starts a new generation from new parameter values; the old one
+  keeps planning until every capacity it had is rebuilt, then the two swap;
+- ``reconfigure`` applies what needs no new engine (AT, PI, penalties,
+  clearance, prediction numbers, the hyper-parameter table, the seed) to
+  every engine at once.
+
+No rclpy here: the node passes the build function and the wake-up callback.
+"""
+
+from __future__ import annotations
+
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import edge_capacity_for
+
+Build = Callable[[dict, int], Planner]  # (parameter values, edge capacity) -> a warmed-up engine
+Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
+
+
+@dataclass(frozen=True)
+class Built:
+    """What ``on_built`` reports: the capacity, its build time, and the error if the build failed."""
+
+    capacity: int
+    seconds: float
+    generation: int
+    error: str = ""
+
+
+class EnginePool:
+    """Engines by edge capacity for one stream of frames; see the module docstring."""
+
+    def __init__(self, build: Build, apply: Apply, values: dict, on_built: Callable[[Built], None] | None = None):
+        self._build, self._apply, self._on_built = build, apply, on_built
+        self._values = dict(values)  # the latest parameter values
+        self._lock = threading.Lock()
+        self._generation = 0
+        self._engines: dict[int, Planner] = {}  # the generation in use, by capacity
+        self._next: dict[int, Planner] = {}  # the generation being rebuilt, until it is complete
+        self._wanted: set[int] = set()  # capacities the next generation must have before it swaps in
+        self._queued: set[tuple[int, int]] = set()  # (generation, capacity) queued or building
+        self._failed: dict[int, str] = {}  # capacity -> why its build failed (this generation)
+        self._last: Planner | None = None  # the engine of the last plan: its PI memory moves on
+        self._jobs: queue.Queue = queue.Queue()
+        # A daemon thread: an interrupted node must not wait for a compile to finish before it exits.
+        self._worker = threading.Thread(target=self._work, name="engine-build", daemon=True)
+        self._worker.start()
+
+    # -- the planning thread ---------------------------------------------------
+
+    def start(self, capacities: list[int], progress: Callable[[int, float], None] | None = None) -> float:
+        """Build the ladder here, before the first plan, so no plan competes with a compile; seconds taken.
+
+        ``progress(capacity, seconds)`` is called after each engine.
+        """
+        t0 = time.perf_counter()
+        for capacity in sorted(set(capacities)):
+            t = time.perf_counter()
+            engine = self._build(self._values, capacity)
+            with self._lock:
+                self._engines[capacity] = engine
+            if progress is not None:
+                progress(capacity, time.perf_counter() - t)
+        return time.perf_counter() - t0
+
+    def engine_for(self, num_edges: int) -> Planner | None:
+        """The smallest built engine ``num_edges`` fits, carrying on the last plan's memory; None while one is built."""
+        with self._lock:
+            fits = [c for c in self._engines if c >= num_edges]
+            if not fits:
+                capacity = edge_capacity_for(num_edges, minimum=min(self._engines))
+                if capacity not in self._failed:
+                    self._queue(self._generation, capacity)
+                    if self._next or self._wanted:
+                        self._wanted.add(capacity)
+                return None
+            engine = self._engines[min(fits)]
+        if self._last is not None and self._last is not engine:
+            engine.take_memory(self._last)
+        self._last = engine
+        return engine
+
+    def reconfigure(self, values: dict) -> None:
+        """Apply ``values`` that need no new engine to every engine, built or building."""
+        with self._lock:
+            self._values = dict(values)
+            for engine in (*self._engines.values(), *self._next.values()):
+                self._apply(engine, self._values)
+
+    def rebuild(self, values: dict, capacities: list[int] | None = None) -> None:
+        """Start a new generation from ``values`` with ``capacities`` (default: those in use or on the way).
+
+        The current generation keeps planning, with ``values`` applied where
+        its engines allow, until the new one has every capacity; then they swap.
+        """
+        with self._lock:
+            self._values = dict(values)
+            for engine in self._engines.values():
+                self._apply(engine, self._values)
+            wanted = set(capacities or (set(self._engines) | self._wanted | {c for _, c in self._queued}))
+            self._generation += 1
+            self._next, self._failed, self._wanted = {}, {}, wanted
+            for capacity in sorted(self._wanted):
+                self._queue(self._generation, capacity)
+
+    @property
+    def base(self) -> Planner:
+        """The smallest engine in use (its config is the node's current engine configuration)."""
+        with self._lock:
+            return self._engines[min(self._engines)]
+
+    @property
+    def capacities(self) -> list[int]:
+        """Capacities of the engines in use, ascending."""
+        with self._lock:
+            return sorted(self._engines)
+
+    def building(self) -> list[int]:
+        """Capacities queued or being built, ascending (any generation)."""
+        with self._lock:
+            return sorted({c for _, c in self._queued})
+
+    def failure(self, num_edges: int) -> str:
+        """Why no engine for ``num_edges`` can be built, or ``""`` if one is being built."""
+        with self._lock:
+            return self._failed.get(edge_capacity_for(num_edges, minimum=min(self._engines)), "")
+
+    def close(self) -> None:
+        """Stop taking builds; the one in progress, if any, finishes on its daemon thread."""
+        self._jobs.put(None)
+
+    # -- internals -------------------------------------------------------------
+
+    def _queue(self, generation: int, capacity: int) -> None:
+        """Queue a build unless it is queued already (call with the lock held)."""
+        if (generation, capacity) not in self._queued:
+            self._queued.add((generation, capacity))
+            self._jobs.put((generation, capacity))
+
+    def _swap_if_complete(self) -> None:
+        """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""
+        if self._wanted and self._wanted <= set(self._next):
+            self._engines, self._next, self._wanted = self._next, {}, set()
+
+    def _work(self) -> None:
+        while (job := self._jobs.get()) is not None:
+            generation, capacity = job
+            with self._lock:
+                current, values = generation == self._generation, dict(self._values)
+            if not current:  # a newer rebuild superseded it
+                with self._lock:
+                    self._queued.discard(job)
+                continue
+            t0 = time.perf_counter()
+            try:
+                engine, error = self._build(values, capacity), ""
+            except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
+                engine, error = None, f"{type(exc).__name__}: {exc}"
+            seconds = time.perf_counter() - t0
+            with self._lock:
+                self._queued.discard(job)
+                if generation == self._generation:
+                    if engine is None:
+                        self._failed[capacity] = error
+                    else:
+                        self._apply(engine, self._values)  # what changed while it was built
+                        (self._next if self._wanted else self._engines)[capacity] = engine
+                        self._swap_if_complete()
+            if self._on_built is not None:
+                self._on_built(Built(capacity, seconds, generation, error))
