@@ -40,11 +40,10 @@ from .codec import (
 )
 from .convert import from_obstacles, to_scene
 from .schema import schema_path
-from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
+from .types import Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp, TooManyEdges
 
 __all__ = [
     "MAX_DOCUMENT_BYTES",
-    "check_frame_id",
     "MAX_OBSTACLES",
     "MAX_VERTICES",
     "SCHEMA_NAME",
@@ -55,6 +54,8 @@ __all__ = [
     "ObstacleMsg",
     "PreparedObstacles",
     "Stamp",
+    "TooManyEdges",
+    "check_frame_id",
     "decode",
     "decode_header",
     "encode",

@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 from sepso_planner.engine import scene
 
 from .convert import to_engine_obstacle
-from .types import NANOSECONDS_PER_SECOND, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp
+from .types import NANOSECONDS_PER_SECOND, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp, TooManyEdges
 
 SCHEMA_NAME = "sepso_msgs_json/ObstacleArray"
 VERSION = 1
@@ -41,13 +41,27 @@ _short = reprlib.repr  # bounded, for values quoted in messages
 _COMPACT = (",", ":")
 
 
-def decode(text: str | bytes, expected_frame: str | None = None) -> ObstacleArray:
-    """The obstacle array in ``text``; with ``expected_frame``, its frame must be that one."""
-    array = _read_array(_load(text))
-    if expected_frame is not None and array.header.frame_id != expected_frame:
-        raise ObstacleMessageError(
-            "header.frame_id", f"frame {array.header.frame_id!r} is not the expected {expected_frame!r}")
-    return array
+def decode(text: str | bytes, expected_frame: str | None = None, max_edges: int | None = None) -> ObstacleArray:
+    """The obstacle array in ``text``; with ``expected_frame``, its frame must be that one.
+
+    With ``max_edges``, a document whose polygons have more vertices in all
+    raises ``TooManyEdges`` once its header is checked, before its polygons
+    are: refusing a heavy document costs a count, not thousands of checks.
+    """
+    doc = _fields(_identified(_load(text)), "", ROOT_FIELDS)
+    header = _read_header(doc["header"])
+    if expected_frame is not None and header.frame_id != expected_frame:
+        raise ObstacleMessageError("header.frame_id", f"frame {header.frame_id!r} is not the expected {expected_frame!r}")
+    if max_edges is not None and (edges := _edge_count(doc["obstacles"])) > max_edges:
+        raise TooManyEdges(header, edges, max_edges)
+    return ObstacleArray(header, _read_obstacles(doc["obstacles"]))
+
+
+def _edge_count(obstacles) -> int:
+    """Vertices of every polygon-shaped item (a polygon has as many edges as vertices); 0 for what is not."""
+    if not isinstance(obstacles, list):
+        return 0
+    return sum(len(o["polygon"]) for o in obstacles if isinstance(o, dict) and isinstance(o.get("polygon"), list))
 
 
 def decode_header(text: str | bytes) -> Header:
@@ -153,11 +167,6 @@ def _unique_keys(pairs: list) -> dict:
 
 
 # --- JSON data to typed values ----------------------------------------------
-
-
-def _read_array(doc) -> ObstacleArray:
-    _fields(_identified(doc), "", ROOT_FIELDS)
-    return ObstacleArray(_read_header(doc["header"]), _read_obstacles(doc["obstacles"]))
 
 
 def _identified(doc) -> dict:

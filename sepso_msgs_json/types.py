@@ -72,3 +72,14 @@ class ObstacleArray:
 
     header: Header
     obstacles: tuple[ObstacleMsg, ...]
+
+
+class TooManyEdges(ObstacleMessageError):
+    """A document with more polygon edges than the receiver plans with, refused before its polygons are checked.
+
+    ``header`` is the document's (checked) header, so the refusal can name the frame.
+    """
+
+    def __init__(self, header: "Header", edges: int, limit: int):
+        self.header, self.edges, self.limit = header, edges, limit
+        super().__init__("obstacles", f"{edges} polygon edges, more than max_edges {limit}")

@@ -440,3 +440,16 @@ def test_repeated_and_twin_vertices_reach_the_engine_merged():
     text = variant("obstacles.0.polygon", [[0, 0], [1, 0], [1, 1], [1, 1 + 1e-15], [0, 1], [0, 0]])
     scene = msgs.to_scene(msgs.decode(text), (-5.0, -5.0, 5.0, 5.0), 0.0)
     assert scene.obstacles[0].polygon == ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0))
+
+
+def test_a_document_beyond_max_edges_is_refused_before_its_polygons_are_checked():
+    polygons = [[[x, 0], [x + 0.5, 0], [x, 0.5]] for x in range(2000)]
+    doc = json.loads(BASE_TEXT)
+    doc["obstacles"] = [{"id": f"t{k}", "polygon": p, "velocity": [0, 0], "static": True} for k, p in enumerate(polygons)]
+    doc["obstacles"][-1]["polygon"] = [[0, 0], [4, 2], [4, 0], [0, 3]]  # a bow-tie: never looked at
+    text = json.dumps(doc)
+    with pytest.raises(msgs.TooManyEdges, match="6001 polygon edges, more than max_edges 1024") as caught:
+        msgs.decode(text, max_edges=1024)
+    assert caught.value.header == msgs.decode_header(text) and caught.value.edges == 6001
+    with pytest.raises(msgs.ObstacleMessageError, match="not a simple polygon"):
+        msgs.decode(text, max_edges=10_000)

@@ -164,7 +164,6 @@ def test_a_frame_in_another_frame_id_is_refused_with_a_status(graph):
         ((0.5, 0.5), (2.0, 2.0), "GOAL_IN_COLLISION"),
         ((2.0, 2.0), (3.5, 3.5), "START_IN_COLLISION"),
         ((0.5, 0.5), (5.0, 3.5), "OUT_OF_BOUNDS"),
-        ((0.5, math.nan), (3.5, 3.5), "OUT_OF_BOUNDS"),
     ],
 )
 def test_bad_start_or_goal_gives_that_status_and_no_path(graph, start, goal, code):
@@ -293,7 +292,18 @@ def test_a_start_without_a_frame_id_is_refused_as_wrong_frame(graph):
     g, _, client = graph
     client.pose_frame_id = ""
     _, status = send_and_wait(g, client)
-    assert status["status"] == "WRONG_FRAME" and "start" in status["message"] and not client.plans
+    assert any(d["status"] == "WRONG_FRAME" and "start without a frame_id" in d["message"] for d in client.statuses)
+    assert status["status"] == "NO_START" and not client.plans  # it was never taken
+
+
+def test_a_non_finite_pose_is_refused_and_the_last_good_one_stays(graph):
+    g, _, client = graph
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
+    _, status = send_and_wait(g, client, start=(0.5, math.nan))
+    assert any(d["status"] == "INVALID_POSE" and "start" in d["message"] for d in client.statuses)
+    assert status["status"] == "OK"  # planned from the last good start
+    assert tuple(path_points(client.plans[-1])[0]) == pytest.approx((0.5, 0.5))
 
 
 def test_a_frame_older_than_the_last_planned_one_is_refused_as_stale(graph):

@@ -25,6 +25,12 @@ def pose_xy(msg: PoseStamped) -> tuple[float, float]:
     return float(msg.pose.position.x), float(msg.pose.position.y)
 
 
+def pose_is_finite(msg: PoseStamped) -> bool:
+    """Whether every number of the pose's position and orientation is finite."""
+    p, q = msg.pose.position, msg.pose.orientation
+    return all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
+
+
 def path_message(waypoints: np.ndarray, header: Header) -> Path:
     """A ``nav_msgs/Path`` through ``waypoints`` ``(P, 2)``, each pose facing along the path.
 

@@ -30,6 +30,7 @@ class NodeStatus(enum.IntEnum):
     REBUILDING = 16  # no engine built yet for this frame's edge count: one is being built
     TOO_MANY_EDGES = 17  # more obstacle edges than max_edges
     NO_ENGINE = 18  # the engine for this frame's edge count could not be built
+    INVALID_POSE = 19  # a start or goal with a non-finite value was refused; the last good one stays
     WARMING_UP = 20
     READY = 21
     ENGINE_BUILT = 22  # an engine built on the worker thread is in use (or failed: see message)

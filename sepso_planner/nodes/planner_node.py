@@ -34,13 +34,13 @@ from sepso_planner.engine.scene import Scene
 
 from . import plan_report
 from . import planner_params as pp
-from .conversions import path_message, pose_xy, stamp_tuple
+from .conversions import path_message, pose_is_finite, pose_xy, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
 from .engine_pool import Built, EnginePool
 from .markers import plan_markers
 from .parameters import NamesUndeclared, accept, declare, refuse, values_after
 from .plan_report import NodeStatus
-from .qos import DIAGNOSTICS_QOS, GOAL_QOS, STATE_QOS
+from .qos import DIAGNOSTICS_QOS, INPUT_QOS, STATE_QOS
 from .spin import run_node
 
 # An obstacle frame stamped this much before the newest one is a clock reset (sim or bag restarted),
@@ -56,6 +56,15 @@ def _ros_header(array) -> Header:
     header = Header(frame_id=array.header.frame_id)
     header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
     return header
+
+
+def _queued(sub) -> list:
+    """The messages waiting in ``sub``'s queue, taken (the executor will not deliver them again)."""
+    messages = []
+    with sub.handle:
+        while (taken := sub.handle.take_message(sub.msg_type, sub.raw)) is not None:
+            messages.append(taken[0])
+    return messages
 
 
 class PlannerNode(NamesUndeclared, Node):
@@ -86,9 +95,9 @@ class PlannerNode(NamesUndeclared, Node):
         self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
         self._start_engines()
-        self.create_subscription(String, "obstacles", self._on_obstacles, STATE_QOS)
-        self.create_subscription(PoseStamped, "start", self._on_start, STATE_QOS)
-        self.create_subscription(PoseStamped, "goal", self._on_goal, GOAL_QOS)
+        self._obstacles_sub = self.create_subscription(String, "obstacles", self._on_obstacles, INPUT_QOS)
+        self._start_sub = self.create_subscription(PoseStamped, "start", self._on_start, INPUT_QOS)
+        self._goal_sub = self.create_subscription(PoseStamped, "goal", self._on_goal, INPUT_QOS)
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
         self._diag_timer = self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics)
@@ -178,23 +187,44 @@ class PlannerNode(NamesUndeclared, Node):
     # -- inputs --------------------------------------------------------------
 
     def _on_obstacles(self, msg: String) -> None:
+        """Take the newest good frame among this message and those queued behind it; refuse the rest.
+
+        The queue is deeper than one so that a flood of bad documents cannot
+        push a good frame out before it is read; reading them all here keeps
+        the newest-frame-wins rule (older good frames are skipped, not planned).
+        """
+        newest = None
+        for text in (msg.data, *(m.data for m in _queued(self._obstacles_sub))):
+            array = self._decoded(text)
+            if array is not None:
+                newest = array
+        if newest is None:
+            return
+        header = _ros_header(newest)
+        stamp = self._newest = stamp_tuple(header.stamp)
+        self._scene_msg, self._scene = newest, None
+        if self._p["plan_rate_hz"] == 0.0 and stamp != self._answered:
+            self._pending = header
+            self._try_plan()
+
+    def _decoded(self, text: str):
+        """The obstacle array in ``text`` if it is good and not stale; else None, with the refusal on plan_status."""
         try:
-            array = sepso_msgs_json.decode(msg.data, expected_frame=self._p["frame_id"])
+            array = sepso_msgs_json.decode(text, expected_frame=self._p["frame_id"], max_edges=self._p["max_edges"])
+        except sepso_msgs_json.TooManyEdges as exc:
+            stamp = (exc.header.stamp.sec, exc.header.stamp.nanosec)
+            self._status(NodeStatus.TOO_MANY_EDGES, stamp, exc.reason, edges=exc.edges)
+            return None
         except sepso_msgs_json.ObstacleMessageError as exc:
             self._refuse_obstacles(exc)
-            return
-        header = _ros_header(array)
-        stamp = stamp_tuple(header.stamp)
+            return None
+        stamp = (array.header.stamp.sec, array.header.stamp.nanosec)
         if self._is_stale(stamp):
             self._stats.stale_frames += 1
             self._status(NodeStatus.STALE_FRAME, stamp, f"stamped before the newest frame {self._newest}; not planned",
                          stale_frames=self._stats.stale_frames)
-            return
-        self._newest = stamp
-        self._scene_msg, self._scene = array, None
-        if self._p["plan_rate_hz"] == 0.0 and stamp != self._answered:
-            self._pending = header
-            self._try_plan()
+            return None
+        return array
 
     def _is_stale(self, stamp: tuple[int, int]) -> bool:
         """Whether an obstacle frame stamped ``stamp`` is older than the newest one taken (a clock reset is not)."""
@@ -213,12 +243,32 @@ class PlannerNode(NamesUndeclared, Node):
         self._status(code, None, str(exc), invalid_messages=self._stats.invalid_messages)
 
     def _on_start(self, msg: PoseStamped) -> None:
-        self._start = msg
+        self._start = self._newest_pose("start", msg, self._start_sub) or self._start
         self._try_plan()
 
     def _on_goal(self, msg: PoseStamped) -> None:
-        self._goal = msg
+        self._goal = self._newest_pose("goal", msg, self._goal_sub) or self._goal
         self._try_plan()
+
+    def _newest_pose(self, name: str, msg: PoseStamped, sub) -> PoseStamped | None:
+        """The newest good pose among ``msg`` and those queued behind it; the others are refused on plan_status."""
+        good = None
+        for pose in (msg, *_queued(sub)):
+            frame = pose.header.frame_id
+            if frame != self._p["frame_id"]:
+                where = f"in frame {frame!r}" if frame else "without a frame_id"
+                self._refuse_pose(NodeStatus.WRONG_FRAME, f"{name} {where}, expected '{self._p['frame_id']}'")
+            elif not pose_is_finite(pose):
+                self._refuse_pose(NodeStatus.INVALID_POSE, f"{name} has a non-finite position or orientation")
+            else:
+                good = pose
+        return good
+
+    def _refuse_pose(self, code: NodeStatus, message: str) -> None:
+        """Count, log and report a refused start or goal; the last good one stays in use."""
+        self._stats.invalid_messages += 1
+        self.get_logger().warning(f"refused: {message}", throttle_duration_sec=5.0)
+        self._status(code, None, message, invalid_messages=self._stats.invalid_messages)
 
     def _streaming_behind(self, pose: PoseStamped | None, frame: tuple[int, int]) -> bool:
         """Whether ``pose`` travels with the frames (stamped like the last one) but this frame's has not come yet."""

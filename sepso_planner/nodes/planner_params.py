@@ -7,6 +7,7 @@ needs a new engine (shapes, device, compiled constants) or just a new config.
 
 from __future__ import annotations
 
+import functools
 import math
 from pathlib import Path
 
@@ -111,11 +112,21 @@ def hyperparams_path(value: str) -> Path:
 
 
 def load_hyper(values: dict) -> HyperParams:
-    """The hyper-parameter set for ``values``, checked against its group count."""
+    """The hyper-parameter set for ``values``, checked against its group count.
+
+    Read once per file version: every parameter change is validated with it,
+    and a storm of changes must not read and parse the YAML each time.
+    """
     try:
-        return hyperparams.load(hyperparams_path(values["hyperparams_file"]), expect_groups=values["groups"])
+        path = hyperparams_path(values["hyperparams_file"])
+        return _load_hyper(str(path), path.stat().st_mtime_ns, values["groups"])
     except FileNotFoundError as exc:
         raise ValueError(str(exc)) from exc
+
+
+@functools.lru_cache(maxsize=32)
+def _load_hyper(path: str, mtime_ns: int, groups: int) -> HyperParams:
+    return hyperparams.load(path, expect_groups=groups)
 
 
 def bounds(values: dict) -> Bounds:

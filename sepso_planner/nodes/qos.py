@@ -17,8 +17,16 @@ STATE_QOS = QoSProfile(
     durability=DurabilityPolicy.VOLATILE,
 )
 
-# RViz's "2D Goal Pose" tool publishes reliable, volatile, depth 10: compatible.
-GOAL_QOS = STATE_QOS
+# What the planner reads: a few deep, so that a burst of bad messages cannot push a good one out
+# before it is read; the planner takes the whole queue at once and keeps only the newest good
+# message, so the newest still wins and nothing old is planned.  RViz's "2D Goal Pose" tool
+# publishes reliable, volatile, depth 10: compatible.
+INPUT_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=16,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.VOLATILE,
+)
 
 # /diagnostics is an aggregate topic with many publishers; keep a few.
 DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
