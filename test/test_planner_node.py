@@ -382,3 +382,16 @@ def test_a_scene_beyond_max_edges_is_refused_without_building_anything(small_eng
     assert planner._pool.building() == [] and planner._pool.capacities == [32]
     _, status = send_and_wait(g, client)
     assert status["status"] == "OK"
+
+
+def test_a_burst_of_bad_documents_cannot_push_a_good_frame_out(graph):
+    """Ten bad documents right behind a good frame, before the planner reads: the good one is still planned
+    (with depth-1 queues the flood replaced it, and the valid plan rate halved)."""
+    g, planner, client = graph
+    send_and_wait(g, client)
+    stamp = client.send()
+    for _ in range(10):
+        client.obstacles.publish(String(data="not json at all"))
+    assert g.spin_until(lambda: client.final_status(stamp) is not None, timeout=10.0)
+    assert client.final_status(stamp)["status"] == "OK"
+    assert g.spin_until(lambda: planner._stats.invalid_messages == 10, timeout=5.0)
