@@ -43,5 +43,8 @@ planner:
     # when to plan
     plan_rate_hz: 0.0         # 0 = on every obstacle frame; > 0 = timer
     sync_timeout_s: 0.05      # a frame waits this long for its start and goal
+    # the published path
+    path_resolution: 0.0      # metres between poses (0 = the waypoints only)
+    use_final_approach_orientation: false  # true: the last pose faces along the last segment, not the goal's heading
     publish_markers: true
     diagnostics_period_s: 1.0

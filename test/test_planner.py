@@ -171,6 +171,32 @@ def test_a_polygon_with_twin_vertices_blocks_only_itself():
     assert result.status == PlanStatus.OK and result.collision_free
 
 
+def test_a_plan_in_separate_memory_leaves_the_stream_as_it_was():
+    scene = Scene((WALL,), BOUNDS)
+    alone, disturbed = planner(), planner()
+    for p in (alone, disturbed):
+        p.plan(scene, (0.5, 0.5), (3.7, 0.5))
+    with disturbed.separate_memory():
+        other = disturbed.plan(scene, (3.5, 3.5), (0.5, 3.5))
+    assert other.status == PlanStatus.OK and other.waypoints[0].tolist() == [3.5, 3.5]
+    assert np.array_equal(alone.plan(scene, (0.5, 0.6), (3.7, 0.5)).waypoints,
+                          disturbed.plan(scene, (0.5, 0.6), (3.7, 0.5)).waypoints)
+
+
+def test_blocked_points_are_those_in_an_obstacle_out_of_bounds_or_not_finite():
+    scene = Scene((WALL,), BOUNDS, 0.1)
+    points = [(2.0, 1.0), (1.75, 1.0), (1.65, 1.0), (5.0, 1.0), (math.nan, 1.0), (0.5, 0.5)]
+    assert planner().blocked(scene, points).tolist() == [True, True, False, True, True, False]
+
+
+def test_the_nearest_free_point_within_a_tolerance_replaces_a_blocked_goal():
+    scene, p = Scene((BOX,), BOUNDS), planner()
+    assert p.nearest_free(scene, (0.5, 0.5), 0.0).tolist() == [0.5, 0.5]  # free: itself
+    assert p.nearest_free(scene, (2.0, 2.0), 0.2) is None  # the box's centre is 0.4 m from its sides
+    found = p.nearest_free(scene, (2.0, 2.0), 0.6)
+    assert 0.4 < math.dist(found, (2.0, 2.0)) <= 0.6 and not p.blocked(scene, [found])[0]
+
+
 def test_hyper_parameters_with_the_wrong_group_count_are_refused():
     with pytest.raises(ValueError, match="8 groups but the planner is configured for 4"):
         Planner(SMALL.with_changes(groups=4), paper_hyper())

@@ -8,6 +8,7 @@ import math
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from geometry_msgs.msg import PoseStamped
@@ -395,3 +396,90 @@ def test_a_burst_of_bad_documents_cannot_push_a_good_frame_out(graph):
     assert g.spin_until(lambda: client.final_status(stamp) is not None, timeout=10.0)
     assert client.final_status(stamp)["status"] == "OK"
     assert g.spin_until(lambda: planner._stats.invalid_messages == 10, timeout=5.0)
+
+
+# -- the published path ------------------------------------------------------------
+
+
+def test_path_resolution_puts_poses_along_the_path_and_the_last_keeps_the_goals_heading(graph):
+    from sepso_planner.nodes.conversions import densify
+
+    g, planner, client = graph
+    (result,) = planner.set_parameters([Parameter("path_resolution", value=0.05)])
+    assert result.successful
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK" and g.spin_until(lambda: client.plans, timeout=5.0)
+    points = path_points(client.plans[-1])
+    gaps = np.hypot(*np.diff(points, axis=0).T)
+    assert gaps.max() <= 0.05 + 1e-9 and len(points) > 80  # a > 4.2 m path
+    assert np.sum(gaps) == pytest.approx(status["length_m"], rel=1e-6)  # the same polyline, only denser
+    q = client.plans[-1].poses[-1].pose.orientation  # the client's goal faces yaw 0 (pose_stamped's default)
+    assert (q.z, q.w) == pytest.approx((0.0, 1.0))
+    (result,) = planner.set_parameters([Parameter("use_final_approach_orientation", value=True)])
+    send_and_wait(g, client)
+    assert g.spin_until(lambda: len(client.plans) >= 2, timeout=5.0)
+    points, q = path_points(client.plans[-1]), client.plans[-1].poses[-1].pose.orientation
+    approach = math.atan2(*(points[-1] - points[-2])[::-1])
+    assert 2 * math.atan2(q.z, q.w) == pytest.approx(approach, abs=1e-6) and abs(approach) > 0.1
+    coarse = densify(points[[0, -1]], 1e-9)  # a hostile resolution is capped, not a billion poses
+    assert len(coarse) <= 100_001
+
+
+# -- plans on request (~/get_plan) ---------------------------------------------------
+
+
+def plan_request(start, goal, tolerance=0.0, frame_id="map"):
+    from nav_msgs.srv import GetPlan
+
+    header = Header(frame_id=frame_id)
+    return GetPlan.Request(start=pose_stamped(*start, header), goal=pose_stamped(*goal, header), tolerance=tolerance)
+
+
+def get_plan_client(g, planner, node):
+    from nav_msgs.srv import GetPlan
+
+    service = node.create_client(GetPlan, f"{planner.get_fully_qualified_name()}/get_plan")
+    assert service.wait_for_service(timeout_sec=5.0)
+    return service
+
+
+def call(g, service, request):
+    future = service.call_async(request)
+    assert g.spin_until(future.done, timeout=15.0)
+    return future.result().plan
+
+
+def test_get_plan_without_a_scene_answers_an_empty_path(graph):
+    g, planner, client = graph
+    plan = call(g, get_plan_client(g, planner, client), plan_request((0.5, 0.5), (3.5, 3.5)))
+    assert plan.poses == [] and plan.header.frame_id == "map"
+
+
+def test_get_plan_plans_on_the_latest_scene_and_a_tolerance_moves_a_blocked_goal(graph):
+    g, planner, client = graph
+    send_and_wait(g, client)
+    service = get_plan_client(g, planner, client)
+    plan = call(g, service, plan_request((3.5, 0.5), (0.5, 3.5)))
+    points = path_points(plan)
+    assert tuple(points[0]) == pytest.approx((3.5, 0.5)) and tuple(points[-1]) == pytest.approx((0.5, 3.5))
+    assert not planner._pool.base.blocked(planner._current_scene(), points).any()
+    assert call(g, service, plan_request((0.5, 0.5), (2.0, 2.0))).poses == []  # the goal is in the box
+    points = path_points(call(g, service, plan_request((0.5, 0.5), (2.0, 2.0), tolerance=0.6)))
+    assert 0.4 < math.dist(points[-1], (2.0, 2.0)) <= 0.6
+    assert call(g, service, plan_request((0.5, 0.5), (3.5, 3.5), frame_id="odom")).poses == []
+
+
+def test_two_clients_at_once_while_frames_stream_each_get_their_plan(graph):
+    g, planner, client = graph
+    other = g.add(Node("other_client", context=g.context))
+    services = [get_plan_client(g, planner, client), get_plan_client(g, planner, other)]
+    send_and_wait(g, client)
+    requests = [plan_request((0.5, 3.5), (3.5, 0.5)), plan_request((3.5, 0.5), (0.5, 3.5))]
+    futures = [s.call_async(r) for s, r in zip(services, requests)]
+    statuses = [send_and_wait(g, client)[1] for _ in range(3)]  # frames keep coming meanwhile
+    assert g.spin_until(lambda: all(f.done() for f in futures), 20.0)
+    for future, request in zip(futures, requests):
+        points = path_points(future.result().plan)
+        assert tuple(points[0]) == pytest.approx((request.start.pose.position.x, request.start.pose.position.y))
+        assert tuple(points[-1]) == pytest.approx((request.goal.pose.position.x, request.goal.pose.position.y))
+    assert [s["status"] for s in statuses] == ["OK"] * 3

@@ -19,6 +19,7 @@ prediction penalty wins.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import time
 from collections import deque
@@ -106,6 +107,51 @@ class Planner:
         if other.config.waypoints == self.config.waypoints:
             self._prior = other._prior
         self._finish_s = other._finish_s
+
+    @contextlib.contextmanager
+    def separate_memory(self):
+        """Plans made inside are a stream of their own (a request apart from the frames, say).
+
+        They start from the straight line, and afterwards the stream's previous
+        path, finish time and random numbers are as they were, so its next plan
+        is the one it would have made anyway.
+        """
+        saved = self._prior, self._finish_s, self._generator.get_state()
+        self._prior = None
+        try:
+            yield self
+        finally:
+            self._prior, self._finish_s = saved[0], saved[1]
+            self._generator.set_state(saved[2])
+
+    def blocked(self, scene: Scene, points) -> np.ndarray:
+        """For each point ``(K, 2)``: True if it is not finite, outside the bounds, or within the radius of an obstacle.
+
+        Uses the uncompiled check: ``K`` varies, and a compiled kernel would
+        compile again for every new count.
+        """
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        b = scene.bounds
+        usable = np.isfinite(pts).all(1) & (pts[:, 0] >= b.xmin) & (pts[:, 0] <= b.xmax) & (pts[:, 1] >= b.ymin) & (pts[:, 1] <= b.ymax)
+        tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype)
+        as_t = torch.as_tensor(np.nan_to_num(pts), dtype=self.dtype, device=self.device)
+        hits = points_in_collision(as_t, tensors, self._scalar("radius", scene.robot_radius)).cpu().numpy()
+        return ~usable | hits
+
+    def nearest_free(self, scene: Scene, point, tolerance: float, rings: int = 8, per_ring: int = 32) -> np.ndarray | None:
+        """``point`` if it is free, else the nearest free point found within ``tolerance`` metres, else None.
+
+        Candidates lie on ``rings`` circles out to ``tolerance``, ``per_ring``
+        to a circle, and are tried nearest first (a goal tolerance, as
+        ``nav_msgs/GetPlan`` means it).
+        """
+        p = np.asarray(point, dtype=np.float64).reshape(2)
+        radii = tolerance * np.arange(1, rings + 1) / rings if tolerance > 0 else np.zeros(0)  # (R,)
+        angles = 2 * np.pi * np.arange(per_ring) / per_ring  # (A,)
+        ring = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (A, 2)
+        candidates = np.concatenate([p[None], (p + radii[:, None, None] * ring[None]).reshape(-1, 2)])  # (1 + R·A, 2)
+        free = np.flatnonzero(~self.blocked(scene, candidates))
+        return candidates[free[0]] if free.size else None
 
     def _scalar(self, role: str, value: float) -> torch.Tensor:
         """The () tensor of ``role`` (alpha, radius, ...) holding ``value``, refilled in place when it changes.

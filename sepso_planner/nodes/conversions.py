@@ -31,15 +31,46 @@ def pose_is_finite(msg: PoseStamped) -> bool:
     return all(math.isfinite(v) for v in (p.x, p.y, p.z, q.x, q.y, q.z, q.w))
 
 
-def path_message(waypoints: np.ndarray, header: Header) -> Path:
-    """A ``nav_msgs/Path`` through ``waypoints`` ``(P, 2)``, each pose facing along the path.
+MAX_PATH_POSES = 100_000  # a path longer than this many resolutions gets coarser poses, not unbounded memory
 
-    The last pose keeps the heading of the last segment, as Nav2's planners do.
+
+def densify(waypoints: np.ndarray, resolution: float) -> np.ndarray:
+    """The polyline ``waypoints`` ``(P, 2)`` with points at most ``resolution`` metres apart (0: as it is).
+
+    Each segment is cut into equal pieces, so every waypoint stays a point of
+    the result; at most about ``MAX_PATH_POSES`` points come out.
     """
-    step = np.diff(waypoints, axis=0)  # (P - 1, 2)
+    if resolution <= 0 or len(waypoints) < 2:
+        return waypoints
+    step = np.diff(waypoints, axis=0)  # (S, 2)
+    lengths = np.hypot(step[:, 0], step[:, 1])  # (S,)
+    resolution = max(resolution, lengths.sum() / MAX_PATH_POSES)
+    pieces = np.maximum(1, np.ceil(lengths / resolution)).astype(int)  # (S,)
+    fractions = np.concatenate([np.arange(n) / n for n in pieces])  # (sum(pieces),)
+    starts = np.repeat(np.arange(len(step)), pieces)
+    points = waypoints[starts] + fractions[:, None] * step[starts]
+    return np.vstack([points, waypoints[-1:]])
+
+
+def path_message(waypoints: np.ndarray, header: Header, resolution: float = 0.0, goal_yaw: float | None = None) -> Path:
+    """A ``nav_msgs/Path`` along ``waypoints`` ``(P, 2)``, poses at most ``resolution`` apart (0: the waypoints).
+
+    Every pose faces along its segment; the last one faces ``goal_yaw`` when it
+    is given (the goal's own heading, as Nav2's planners end their paths), else
+    along the last segment (Nav2's ``use_final_approach_orientation``).
+    """
+    points = densify(waypoints, resolution)
+    step = np.diff(points, axis=0)  # (P - 1, 2)
     yaw = np.arctan2(step[:, 1], step[:, 0]) if len(step) else np.zeros(0)
-    yaw = np.append(yaw, yaw[-1] if len(yaw) else 0.0)  # (P,)
-    return Path(header=header, poses=[pose_stamped(x, y, header, a) for (x, y), a in zip(waypoints.tolist(), yaw.tolist())])
+    last = goal_yaw if goal_yaw is not None else (yaw[-1] if len(yaw) else 0.0)
+    yaw = np.append(yaw, last)  # (P,)
+    return Path(header=header, poses=[pose_stamped(x, y, header, a) for (x, y), a in zip(points.tolist(), yaw.tolist())])
+
+
+def pose_yaw(msg: PoseStamped) -> float:
+    """The heading of a pose about z (its orientation's yaw), radians."""
+    q = msg.pose.orientation
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
 
 
 def path_points(msg: Path) -> np.ndarray:

@@ -21,6 +21,7 @@ from collections import deque
 import torch
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
+from nav_msgs.srv import GetPlan
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -34,7 +35,7 @@ from sepso_planner.engine.scene import Scene
 
 from . import plan_report
 from . import planner_params as pp
-from .conversions import path_message, pose_is_finite, pose_xy, stamp_tuple
+from .conversions import path_message, pose_is_finite, pose_xy, pose_yaw, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
 from .engine_pool import Built, EnginePool
 from .markers import plan_markers
@@ -56,6 +57,10 @@ def _ros_header(array) -> Header:
     header = Header(frame_id=array.header.frame_id)
     header.stamp.sec, header.stamp.nanosec = array.header.stamp.sec, array.header.stamp.nanosec
     return header
+
+
+class _Refused(Exception):
+    """A plan request that gets an empty path; the message says why."""
 
 
 def _queued(sub) -> list:
@@ -101,6 +106,7 @@ class PlannerNode(NamesUndeclared, Node):
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
         self._diag_timer = self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics)
+        self.create_service(GetPlan, "~/get_plan", self._on_get_plan)
         self._plan_timer = self._make_plan_timer()
         engine = self._pool.base
         self._status(NodeStatus.READY, None, f"ready on {engine.device} after {self._stats.warmup_s:.1f} s warm-up")
@@ -334,7 +340,8 @@ class PlannerNode(NamesUndeclared, Node):
         result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
-            self._pub_plan.publish(path_message(result.waypoints, header))
+            goal_yaw = None if self._p["use_final_approach_orientation"] else pose_yaw(self._goal)
+            self._pub_plan.publish(path_message(result.waypoints, header, self._p["path_resolution"], goal_yaw))
             if self._p["publish_markers"] and self._pub_markers.get_subscription_count() > 0:
                 self._pub_markers.publish(plan_markers(result.waypoints, header, True))
         self._stats.record(result)
@@ -355,6 +362,43 @@ class PlannerNode(NamesUndeclared, Node):
             self._answer(code, frame, message)
             self._waiting = None if failure else header
         return engine
+
+    # -- plans on request -------------------------------------------------------
+
+    def _on_get_plan(self, request: GetPlan.Request, response: GetPlan.Response) -> GetPlan.Response:
+        """``~/get_plan``: one plan on the latest scene, apart from the stream; an empty path says no."""
+        header = Header(frame_id=self._p["frame_id"], stamp=self.get_clock().now().to_msg())
+        response.plan.header = header
+        try:
+            response.plan = self._requested_plan(request, header)
+        except _Refused as exc:
+            self.get_logger().warning(f"get_plan: no path: {exc}")
+        return response
+
+    def _requested_plan(self, request: GetPlan.Request, header: Header) -> Path:
+        """The path for a GetPlan request; ``_Refused`` with the reason when there is none."""
+        if self._scene_msg is None:
+            raise _Refused("no obstacle message received yet")
+        for name, pose in (("start", request.start), ("goal", request.goal)):
+            if pose.header.frame_id != self._p["frame_id"]:
+                raise _Refused(f"{name} in frame {pose.header.frame_id!r}, expected '{self._p['frame_id']}'")
+            if not pose_is_finite(pose):
+                raise _Refused(f"{name} has a non-finite position or orientation")
+        scene = self._current_scene()
+        if scene.num_edges > self._p["max_edges"]:
+            raise _Refused(f"{scene.num_edges} obstacle edges, more than max_edges {self._p['max_edges']}")
+        engine = self._pool.engine_for(scene.num_edges)
+        if engine is None:
+            raise _Refused(f"no engine for {scene.num_edges} edges yet (being built)")
+        goal = engine.nearest_free(scene, pose_xy(request.goal), max(0.0, float(request.tolerance)))
+        if goal is None:
+            raise _Refused(f"goal {pose_xy(request.goal)} is blocked, and so is every point within {request.tolerance} m")
+        with engine.separate_memory():  # the stream's PI path stays the stream's
+            result = engine.plan(scene, pose_xy(request.start), goal)
+        if not result.collision_free:
+            raise _Refused(f"{result.status.name}: {result.message}")
+        goal_yaw = None if self._p["use_final_approach_orientation"] else pose_yaw(request.goal)
+        return path_message(result.waypoints, header, self._p["path_resolution"], goal_yaw)
 
     def _current_scene(self) -> Scene:
         """The last good obstacle message as a Scene, converted once per message and parameter set."""

@@ -19,6 +19,7 @@ from sepso_planner.engine.scene import Bounds
 from .parameters import ParamSpec, check_frame_id
 
 DEFAULT_HYPERPARAMS = "paper_sepso_path"
+MIN_PATH_RESOLUTION_M = 0.001  # a millimetre: finer is no use to a controller
 MIN_PLAN_RATE_HZ = 0.01  # a timer period must fit rclpy's nanosecond integer; one plan per 100 s is slow enough
 
 PARAMS = (
@@ -55,6 +56,8 @@ PARAMS = (
     ParamSpec("frame_id", "map", "Frame the obstacles, start and goal must be in; the plan is published in it"),
     ParamSpec("plan_rate_hz", 0.0, "0: plan on every new obstacle frame; > 0: plan on a timer at this rate", (0.0, 1000.0)),
     ParamSpec("sync_timeout_s", 0.05, "How long a frame waits for its start and goal (same stamp) before planning anyway", (0.0, 10.0)),
+    ParamSpec("path_resolution", 0.0, "Poses of the published path at most this far apart, metres (0: the waypoints only)", (0.0, 100.0)),
+    ParamSpec("use_final_approach_orientation", False, "The path's last pose faces along its last segment instead of the goal's heading (as Nav2's planners)"),
     ParamSpec("publish_markers", True, "Publish plan_markers for RViz"),
     ParamSpec("diagnostics_period_s", 1.0, "Period of /diagnostics", (0.05, 60.0)),
 )
@@ -146,5 +149,8 @@ def validate(values: dict) -> None:
     load_hyper(values)
     bounds(values)
     check_frame_id(values["frame_id"])
+    if 0.0 < values["path_resolution"] < MIN_PATH_RESOLUTION_M:
+        raise ValueError(f"path_resolution must be 0 (the waypoints) or at least {MIN_PATH_RESOLUTION_M} m, "
+                         f"got {values['path_resolution']}")
     if 0.0 < values["plan_rate_hz"] < MIN_PLAN_RATE_HZ:
         raise ValueError(f"plan_rate_hz must be 0 (a plan per frame) or at least {MIN_PLAN_RATE_HZ}, got {values['plan_rate_hz']}")
