@@ -47,4 +47,5 @@ planner:
     path_resolution: 0.0      # metres between poses (0 = the waypoints only)
     use_final_approach_orientation: false  # true: the last pose faces along the last segment, not the goal's heading
     publish_markers: true
+    autostart: true           # configure and activate at start-up; false: a lifecycle manager brings it up
     diagnostics_period_s: 1.0

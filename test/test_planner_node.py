@@ -483,3 +483,99 @@ def test_two_clients_at_once_while_frames_stream_each_get_their_plan(graph):
         assert tuple(points[0]) == pytest.approx((request.start.pose.position.x, request.start.pose.position.y))
         assert tuple(points[-1]) == pytest.approx((request.goal.pose.position.x, request.goal.pose.position.y))
     assert [s["status"] for s in statuses] == ["OK"] * 3
+
+
+# -- life cycle (lifecycle_msgs services, as a lifecycle manager drives it) ---------------
+
+
+class Manager(Node):
+    """Drives the planner's transitions through its lifecycle services."""
+
+    def __init__(self, target: str, **kwargs):
+        from lifecycle_msgs.srv import ChangeState, GetState
+
+        super().__init__("manager", **kwargs)
+        self.change = self.create_client(ChangeState, f"{target}/change_state")
+        self.get = self.create_client(GetState, f"{target}/get_state")
+
+    def transition(self, g, label: str) -> bool:
+        from lifecycle_msgs.msg import Transition
+        from lifecycle_msgs.srv import ChangeState
+
+        assert self.change.wait_for_service(timeout_sec=5.0)
+        ids = {"configure": Transition.TRANSITION_CONFIGURE, "activate": Transition.TRANSITION_ACTIVATE,
+               "deactivate": Transition.TRANSITION_DEACTIVATE, "cleanup": Transition.TRANSITION_CLEANUP,
+               "shutdown": Transition.TRANSITION_INACTIVE_SHUTDOWN}
+        future = self.change.call_async(ChangeState.Request(transition=Transition(id=ids[label])))
+        assert g.spin_until(future.done, timeout=30.0)
+        return future.result().success
+
+    def state(self, g) -> str:
+        from lifecycle_msgs.srv import GetState
+
+        assert self.get.wait_for_service(timeout_sec=5.0)
+        future = self.get.call_async(GetState.Request())
+        assert g.spin_until(future.done, timeout=5.0)
+        return future.result().current_state.label
+
+
+@pytest.fixture
+def managed():
+    g = Graph()
+    planner = g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("autostart", value=False)]))
+    client = g.add(Client(context=g.context))
+    manager = g.add(Manager(planner.get_fully_qualified_name(), context=g.context))
+    yield g, planner, client, manager
+    g.close()
+
+
+def test_a_managed_node_plans_only_between_activate_and_deactivate(managed):
+    g, planner, client, manager = managed
+    assert manager.state(g) == "unconfigured" and planner._pool is None
+    assert manager.transition(g, "configure") and manager.state(g) == "inactive"
+    assert planner._pool is not None and planner.count_subscribers("obstacles") == 0  # engines built, no inputs yet
+    assert manager.transition(g, "activate") and manager.state(g) == "active"
+    assert g.spin_until(client.connected, timeout=10.0)
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK" and g.spin_until(lambda: client.plans, timeout=5.0)
+    assert manager.transition(g, "deactivate") and manager.state(g) == "inactive"
+    plans = len(client.plans)
+    stamp = client.send()
+    g.spin_for(0.5)
+    assert client.final_status(stamp) is None and len(client.plans) == plans  # inactive: no plan, no answer
+    assert manager.transition(g, "cleanup") and manager.state(g) == "unconfigured" and planner._pool is None
+    assert manager.transition(g, "configure") and manager.transition(g, "activate")  # and up again
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
+
+
+def test_a_bad_parameter_file_fails_configure_with_the_reason(tmp_path):
+    params = yaml.safe_load((REPO / "config" / "planner.yaml").read_text())
+    params["planner"]["ros__parameters"].update(compile=False, device="cpu", particles=20, autostart=False, groups=4)
+    path = tmp_path / "planner.yaml"
+    path.write_text(yaml.safe_dump(params))
+    g = Graph(args=["--ros-args", "--params-file", str(path)])
+    try:
+        planner = g.add(PlannerNode(context=g.context))
+        manager = g.add(Manager(planner.get_fully_qualified_name(), context=g.context))
+        statuses = []
+        sub = manager.create_subscription(String, "plan_status", lambda m: statuses.append(plan_report.parse(m.data)), STATUS_QOS)
+        assert not manager.transition(g, "configure")
+        assert manager.state(g) == "unconfigured" and planner._pool is None
+        assert g.spin_until(lambda: any(d["status"] == "UNCONFIGURED" and "8 groups" in d["message"] for d in statuses), 5.0)
+        manager.destroy_subscription(sub)
+    finally:
+        g.close()
+
+
+def test_autostart_with_a_bad_parameter_file_stops_with_the_reason(tmp_path):
+    params = yaml.safe_load((REPO / "config" / "planner.yaml").read_text())
+    params["planner"]["ros__parameters"].update(compile=False, device="cpu", groups=4)
+    path = tmp_path / "planner.yaml"
+    path.write_text(yaml.safe_dump(params))
+    g = Graph(args=["--ros-args", "--params-file", str(path)])
+    try:
+        with pytest.raises(ValueError, match="8 groups"):
+            PlannerNode(context=g.context)
+    finally:
+        g.close()

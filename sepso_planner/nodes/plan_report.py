@@ -34,6 +34,8 @@ class NodeStatus(enum.IntEnum):
     WARMING_UP = 20
     READY = 21
     ENGINE_BUILT = 22  # an engine built on the worker thread is in use (or failed: see message)
+    INACTIVE = 23  # configured (engines built) but not planning: after configure or deactivate
+    UNCONFIGURED = 24  # no engines: after cleanup, or a configure that failed (the message says why)
 
 
 def _finite_or_none(value: float) -> float | None:

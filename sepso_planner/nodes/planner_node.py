@@ -22,7 +22,7 @@ import torch
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header, String
@@ -72,14 +72,42 @@ def _queued(sub) -> list:
     return messages
 
 
-class PlannerNode(NamesUndeclared, Node):
-    """Adapter between topics and :class:`sepso_planner.engine.planner.Planner`."""
+class PlannerNode(NamesUndeclared, LifecycleNode):
+    """Adapter between topics and :class:`sepso_planner.engine.planner.Planner`, a managed node as Nav2's servers are.
+
+    ``configure`` checks the parameters and builds the engines; ``activate``
+    opens the inputs, the ``get_plan`` service and the timers and starts
+    publishing plans; ``deactivate`` closes them again; ``cleanup`` drops the
+    engines.  With ``autostart`` (the default) the node configures and
+    activates itself, so a plain ``ros2 run`` plans at once; a configure that
+    fails then stops the node with the reason.
+    """
 
     def __init__(self, **kwargs):
         super().__init__("planner", **kwargs)
         self._p = declare(self, pp.PARAMS)
-        pp.validate(self._p)
         self._stats = PlanStatistics()
+        self._pool: EnginePool | None = None  # configured: the engines
+        self._active: list = []  # activated: subscriptions, service and timers, destroyed on deactivate
+        self._plan_timer = self._sync_timer = None
+        self._forget_inputs()
+        self._built: deque[Built] = deque()  # builds the worker finished, for the executor to take
+        self._built_guard = self.create_guard_condition(self._take_built)
+        self._pub_plan = self.create_lifecycle_publisher(Path, "plan", STATE_QOS)
+        self._pub_markers = self.create_lifecycle_publisher(MarkerArray, "plan_markers", STATE_QOS)
+        # Status and diagnostics speak in every state: they say what the node is doing, planning or not.
+        self._pub_status = self.create_publisher(String, "plan_status", STATUS_QOS)
+        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        self.add_on_set_parameters_callback(self._validate)
+        self.add_post_set_parameters_callback(self._apply)
+        self._configure_error = ""
+        if self._p["autostart"]:
+            if self.trigger_configure() != TransitionCallbackReturn.SUCCESS:
+                raise ValueError(self._configure_error or "configure failed")
+            self.trigger_activate()
+
+    def _forget_inputs(self) -> None:
+        """No scene, poses or frame history: the state of a node that has not seen any input."""
         self._scene_msg = None  # last good ObstacleArray
         self._scene: Scene | None = None  # it, converted for the current bounds and radius
         self._scene_key = None
@@ -89,29 +117,77 @@ class PlannerNode(NamesUndeclared, Node):
         self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
         self._start: PoseStamped | None = None
         self._goal: PoseStamped | None = None
-        self._sync_timer = None
         self._waiting: Header | None = None  # the newest frame, if it waits for an engine to be built
-        self._built: deque[Built] = deque()  # builds the worker finished, for the executor to take
-        self._built_guard = self.create_guard_condition(self._take_built)
-        self._pool = EnginePool(build_engine, apply_values, self._p, on_built=self._on_built)
-        self._pub_plan = self.create_publisher(Path, "plan", STATE_QOS)
-        self._pub_markers = self.create_publisher(MarkerArray, "plan_markers", STATE_QOS)
-        self._pub_status = self.create_publisher(String, "plan_status", STATUS_QOS)
-        self._pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
-        self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
-        self._start_engines()
-        self._obstacles_sub = self.create_subscription(String, "obstacles", self._on_obstacles, INPUT_QOS)
-        self._start_sub = self.create_subscription(PoseStamped, "start", self._on_start, INPUT_QOS)
-        self._goal_sub = self.create_subscription(PoseStamped, "goal", self._on_goal, INPUT_QOS)
-        self.add_on_set_parameters_callback(self._validate)
-        self.add_post_set_parameters_callback(self._apply)
-        self._diag_timer = self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics)
-        self.create_service(GetPlan, "~/get_plan", self._on_get_plan)
+
+    # -- life cycle ------------------------------------------------------------
+
+    def on_configure(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Check the parameters as a whole and build the engines; on failure stay unconfigured, saying why."""
+        try:
+            self._p = values_after(self, pp.PARAMS, [])
+            pp.validate(self._p)
+            self._pool = EnginePool(build_engine, apply_values, self._p, on_built=self._on_built)
+            self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
+            self._start_engines()
+        except Exception as exc:  # noqa: BLE001 - a bad value or a failed build: the transition fails
+            self._configure_error = str(exc)
+            self.get_logger().error(f"configure failed: {exc}")
+            self._status(NodeStatus.UNCONFIGURED, None, f"configure failed: {exc}")
+            self._drop_engines()
+            return TransitionCallbackReturn.FAILURE
+        engine = self._pool.base
+        self.get_logger().info(f"configured: {engine.config.groups}x{engine.config.particles} particles on "
+                               f"{engine.device}, engines for {self._pool.capacities} edges, "
+                               f"warm-up {self._stats.warmup_s:.1f} s")
+        self._status(NodeStatus.INACTIVE, None, f"configured on {engine.device} after {self._stats.warmup_s:.1f} s warm-up")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Open the inputs, the service and the timers; publish plans from now on."""
+        self._active = [
+            self.create_subscription(String, "obstacles", self._on_obstacles, INPUT_QOS),
+            self.create_subscription(PoseStamped, "start", self._on_start, INPUT_QOS),
+            self.create_subscription(PoseStamped, "goal", self._on_goal, INPUT_QOS),
+            self.create_service(GetPlan, "~/get_plan", self._on_get_plan),
+            self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics),
+        ]
+        self._obstacles_sub, self._start_sub, self._goal_sub = self._active[:3]
         self._plan_timer = self._make_plan_timer()
+        result = super().on_activate(state)
         engine = self._pool.base
         self._status(NodeStatus.READY, None, f"ready on {engine.device} after {self._stats.warmup_s:.1f} s warm-up")
-        self.get_logger().info(f"ready: {engine.config.groups}x{engine.config.particles} particles on {engine.device}, "
-                               f"engines for {self._pool.capacities} edges, warm-up {self._stats.warmup_s:.1f} s")
+        return result
+
+    def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Stop planning and publishing: inputs, service and timers go; the engines and the last scene stay."""
+        self._close_inputs()
+        result = super().on_deactivate(state)
+        self._status(NodeStatus.INACTIVE, None, "deactivated: not planning")
+        return result
+
+    def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
+        """Drop the engines and everything seen: back to unconfigured."""
+        self._drop_engines()
+        self._forget_inputs()
+        self._status(NodeStatus.UNCONFIGURED, None, "cleaned up")
+        return TransitionCallbackReturn.SUCCESS
+
+    def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
+        self._close_inputs()
+        self._drop_engines()
+        return TransitionCallbackReturn.SUCCESS
+
+    def _close_inputs(self) -> None:
+        for entity in self._active + [t for t in (self._plan_timer, self._sync_timer) if t is not None]:
+            destroy = self.destroy_service if entity in self.services else (
+                self.destroy_timer if entity in self.timers else self.destroy_subscription)
+            destroy(entity)
+        self._active, self._plan_timer, self._sync_timer = [], None, None
+
+    def _drop_engines(self) -> None:
+        if self._pool is not None:
+            self._pool.close()
+            self._pool = None
 
     # -- engine --------------------------------------------------------------
 
@@ -149,11 +225,16 @@ class PlannerNode(NamesUndeclared, Node):
         return accept()
 
     def _apply(self, changes: list[Parameter]) -> None:
-        """Take validated changes: engines in use take them now, or new ones are built off this thread."""
+        """Take validated changes: engines in use take them now, or new ones are built off this thread.
+
+        Unconfigured, there are no engines yet: configure builds them from the values then.
+        """
         before, self._p = self._p, values_after(self, pp.PARAMS, changes)
         names = {p.name for p in changes}
         if "torch_threads" in names:
             self._apply_threads()
+        if self._pool is None:
+            return
         if pp.needs_rebuild(before, self._p):
             capacities = pp.ladder(self._p)
             if "edge_capacities" not in names:  # keep the capacities scenes needed so far
@@ -163,9 +244,9 @@ class PlannerNode(NamesUndeclared, Node):
                                    f"building engines for {capacities} edges; the current ones plan meanwhile")
         else:
             self._pool.reconfigure(self._p)
-        if "plan_rate_hz" in names:
+        if "plan_rate_hz" in names and self._active:
             if self._plan_timer is not None:
-                self._plan_timer.cancel()
+                self.destroy_timer(self._plan_timer)
             self._plan_timer = self._make_plan_timer()
 
     def _on_built(self, built: Built) -> None:
@@ -187,7 +268,7 @@ class PlannerNode(NamesUndeclared, Node):
                          capacity=built.capacity, build_s=round(built.seconds, 3))
         self._freeze_heap()
         waiting, self._waiting = self._waiting, None
-        if waiting is not None and stamp_tuple(waiting.stamp) == self._newest:
+        if waiting is not None and self._active and stamp_tuple(waiting.stamp) == self._newest:
             self._plan(waiting)
 
     # -- inputs --------------------------------------------------------------
@@ -416,7 +497,7 @@ class PlannerNode(NamesUndeclared, Node):
         self._pub_status.publish(String(data=plan_report.document(code, frame, message, **fields)))
 
     def destroy_node(self) -> None:
-        self._pool.close()
+        self._drop_engines()
         super().destroy_node()
 
     def _publish_diagnostics(self) -> None:

@@ -59,6 +59,7 @@ PARAMS = (
     ParamSpec("path_resolution", 0.0, "Poses of the published path at most this far apart, metres (0: the waypoints only)", (0.0, 100.0)),
     ParamSpec("use_final_approach_orientation", False, "The path's last pose faces along its last segment instead of the goal's heading (as Nav2's planners)"),
     ParamSpec("publish_markers", True, "Publish plan_markers for RViz"),
+    ParamSpec("autostart", True, "Configure and activate at start-up (false: wait for a lifecycle manager)", read_only=True),
     ParamSpec("diagnostics_period_s", 1.0, "Period of /diagnostics", (0.05, 60.0)),
 )
 
