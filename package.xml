@@ -22,6 +22,8 @@
   <exec_depend>python3-tqdm</exec_depend>
   <!-- the demo's independent collision check (sepso_planner/demo/shapely_check.py) -->
   <exec_depend>python3-shapely</exec_depend>
+  <!-- The demo's MCAP bag (sepso_planner/demo/bag.py) uses the Python package mcap, which has no
+       rosdep key: pip install mcap (requirements.txt pins it). -->
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

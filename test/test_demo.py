@@ -24,6 +24,29 @@ def test_a_short_demo_prints_frames_and_a_summary_and_writes_pictures(tmp_path):
     assert gif.n_frames == 5
     frames = json.loads((out / "frames.json").read_text())
     assert len(frames) == 5 and frames[0]["status"]["status"] == "OK"
+    assert_bag_has_every_topic(out / "run.mcap")
+
+
+def assert_bag_has_every_topic(path):
+    """The MCAP bag decodes with mcap-ros2-support (independent of the recorder) and holds each topic's type."""
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from sepso_planner.demo.bag import TOPICS
+
+    with open(path, "rb") as f:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        summary = reader.get_summary()
+        assert summary.statistics.message_count > 0
+        types = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+        assert types == TOPICS
+        seen = {}
+        for schema, channel, message, decoded in reader.iter_decoded_messages():
+            seen.setdefault(channel.topic, decoded)
+    assert set(seen) == set(TOPICS)  # every topic carried at least one message
+    assert len(seen["/plan"].poses) >= 2 and seen["/plan"].header.frame_id == "map"
+    assert json.loads(seen["/obstacles"].data)["schema"] == "sepso_msgs_json/ObstacleArray"
+    assert seen["/obstacle_markers"].markers and seen["/start"].header.frame_id == "map"
 
 
 def test_bad_arguments_are_refused_without_a_traceback():

@@ -173,6 +173,8 @@ ROSDEP_KEYS = {
     'matplotlib': 'python3-matplotlib', 'tqdm': 'python3-tqdm', 'shapely': 'python3-shapely',
 }
 INSTALLED = ('sepso_planner', 'sepso_sim', 'sepso_msgs_json')
+# Runtime imports with no rosdep key: package.xml names them in a comment, requirements.txt pins them.
+PIP_ONLY = {'mcap'}
 
 
 def _runtime_imports():
@@ -193,10 +195,15 @@ def test_package_xml_declares_every_runtime_import():
     root = ET.parse(REPO / 'package.xml').getroot()
     exec_depends = {e.text.strip() for e in root.iter('exec_depend')}
     test_depends = {e.text.strip() for e in root.iter('test_depend')}
-    needed = {ROSDEP_KEYS.get(name, name) for name in _runtime_imports()}
+    imports = _runtime_imports()
+    text = (REPO / 'package.xml').read_text(encoding='utf-8')
+    pins = (REPO / 'requirements.txt').read_text(encoding='utf-8')
+    for name in imports & PIP_ONLY:
+        assert f'pip install {name}' in text and f'\n{name}==' in pins, name
+    needed = {ROSDEP_KEYS.get(name, name) for name in imports - PIP_ONLY}
     assert needed - exec_depends == set(), f'imported at run time but not exec_depend: {sorted(needed - exec_depends)}'
     assert needed & test_depends == set(), f'imported at run time but only test_depend: {sorted(needed & test_depends)}'
-    assert 'ompl' not in _runtime_imports()
+    assert 'ompl' not in imports
 
 
 def test_package_xml_and_setup_py_agree_on_version():

@@ -3,7 +3,8 @@
 By default the sim runs in lockstep (a frame advances once its plan is in)
 with the paper's one second of motion per frame, so the run is the paper's
 scenario frame by frame.  Writes ``<out>/snapshots.png``, ``<out>/run.gif``,
-``<out>/frames.json``, the nodes' logs and the params file it used.
+``<out>/frames.json``, ``<out>/run.mcap`` (every topic of the run, an MCAP bag
+for ``ros2 bag play`` and Foxglove), the nodes' logs and the params file it used.
 """
 
 from __future__ import annotations
@@ -37,6 +38,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--robot-radius", type=float, default=0.0, help="clearance in metres (default 0)")
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default demo_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG and GIF")
+    p.add_argument("--no-bag", action="store_true", help="do not record <out>/run.mcap")
     p.add_argument("--startup-timeout", type=float, default=180.0, help="seconds to wait for the planner's warm-up")
     args = p.parse_args(argv)
     if args.frames < 1 or args.rate_hz <= 0 or args.seconds < 0:
@@ -57,27 +59,43 @@ def node_overrides(args, scenario) -> dict[str, dict]:
 
 
 def record_run(args, bounds, nodes) -> tuple[list, float]:
-    """Spin a recorder until ``args.frames`` frames are planned (or time is up); prints a line per frame."""
-    import rclpy
+    """Spin a recorder (and the bag) until ``args.frames`` frames are planned (or time is up); a line per frame."""
+    from rclpy.executors import SingleThreadedExecutor
 
     from .recorder import FrameRecorder
     from .summary import frame_line
 
     recorder = FrameRecorder(lambda r: print(frame_line(len(recorder.completed) - 1, r, args.robot_radius), flush=True))
-    deadline = time.monotonic() + args.startup_timeout
-    while not recorder.ready:
-        rclpy.spin_once(recorder, timeout_sec=0.1)
-        if nodes.failed() or time.monotonic() > deadline:
-            raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
-    notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
-    print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
-    t0 = time.monotonic()
-    while len(recorder.completed) < args.frames and not nodes.failed():
-        rclpy.spin_once(recorder, timeout_sec=0.1)
-        if args.seconds and time.monotonic() - t0 > args.seconds:
-            break
-    wall = time.monotonic() - t0
-    recorder.destroy_node()
+    executor = SingleThreadedExecutor()
+    executor.add_node(recorder)
+    bag = None
+    if not args.no_bag:
+        from .bag import BagRecorder
+
+        bag = BagRecorder(args.out / "run.mcap")
+        executor.add_node(bag)
+    try:
+        deadline = time.monotonic() + args.startup_timeout
+        while not recorder.ready:
+            executor.spin_once(timeout_sec=0.1)
+            if nodes.failed() or time.monotonic() > deadline:
+                raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
+        notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
+        print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
+        t0 = time.monotonic()
+        while len(recorder.completed) < args.frames and not nodes.failed():
+            executor.spin_once(timeout_sec=0.1)
+            if args.seconds and time.monotonic() - t0 > args.seconds:
+                break
+        wall = time.monotonic() - t0
+    finally:
+        for node in (recorder, bag):
+            if node is not None:
+                executor.remove_node(node)
+                node.destroy_node()
+        if bag is not None:
+            bag.close()
+            print(f"wrote {bag.path} ({bag.count} messages)")
     return sorted(recorder.completed, key=lambda r: r.stamp)[: args.frames], wall
 
 

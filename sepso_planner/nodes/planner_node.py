@@ -497,6 +497,8 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         self._pub_status.publish(String(data=plan_report.document(code, frame, message, **fields)))
 
     def destroy_node(self) -> None:
+        """Close inputs, service, timers and engines first, then the node itself."""
+        self._close_inputs()
         self._drop_engines()
         super().destroy_node()
 
@@ -522,7 +524,7 @@ def apply_values(engine: Planner, values: dict) -> None:
 
 
 def main(args: list[str] | None = None) -> int:
-    return run_node(PlannerNode, args)
+    return run_node(PlannerNode, args, exit_at_once=True)
 
 
 if __name__ == "__main__":

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import Callable
 
@@ -10,8 +11,14 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 
-def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> int:
+def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_at_once: bool = False) -> int:
     """Build a node with ``make_node`` and spin it until interrupted; returns the exit code.
+
+    With ``exit_at_once`` the process ends right after the node is destroyed and
+    rclpy is shut down, without the interpreter's own teardown: a process that
+    held an rclpy 7.1.6 ``LifecycleNode`` with live peers aborted in that teardown
+    about half the time ("terminate called without an active exception",
+    SIGABRT), after everything of its own had closed cleanly.
 
     SIGINT raises ``KeyboardInterrupt`` and SIGTERM (rclpy's signal handler)
     ``ExternalShutdownException``: both are a normal stop, exit code 0.  A
@@ -19,6 +26,16 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None) -> in
     file) is printed as one line and gives exit code 2.  An error raised by a
     callback cut short by the shutdown is part of the stop, not a failure.
     """
+    code = _spin(make_node, args)
+    if exit_at_once:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
+
+
+def _spin(make_node: Callable[[], Node], args: list[str] | None) -> int:
+    """``run_node`` up to the exit code: init, spin, destroy, shut down."""
     rclpy.init(args=sys.argv if args is None else args)
     node = None
     try:
