@@ -24,6 +24,8 @@ from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
+from rclpy.service import Service
+from rclpy.timer import Timer
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header, String
 from visualization_msgs.msg import MarkerArray
@@ -179,9 +181,12 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
 
     def _close_inputs(self) -> None:
         for entity in self._active + [t for t in (self._plan_timer, self._sync_timer) if t is not None]:
-            destroy = self.destroy_service if entity in self.services else (
-                self.destroy_timer if entity in self.timers else self.destroy_subscription)
-            destroy(entity)
+            if isinstance(entity, Service):
+                self.destroy_service(entity)
+            elif isinstance(entity, Timer):
+                self.destroy_timer(entity)
+            else:
+                self.destroy_subscription(entity)
         self._active, self._plan_timer, self._sync_timer = [], None, None
 
     def _drop_engines(self) -> None:
