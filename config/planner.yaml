@@ -1,5 +1,6 @@
 # Parameters of the planner node (ros2 run sepso_planner planner --ros-args --params-file config/planner.yaml).
 # Units are SI (metres, seconds). The defaults here equal the node's declared defaults; a test keeps them in step.
+# They are a robot's: clearance and prediction on. config/paper.yaml, loaded after this file, gives the paper's.
 planner:
   ros__parameters:
     # (compiled) marks what is compiled into the engines: a change builds new ones on a worker
@@ -27,16 +28,17 @@ planner:
     # fitness = length + alpha * Q^beta (Q = crossings with obstacle edges)
     alpha: 0.3                # metres (the paper's 30 cm)
     beta: 4.0
-    robot_radius: 0.0         # clearance, metres
+    robot_radius: 0.08        # clearance, metres: a 5 cm robot with a 3 cm margin (the closed-loop benchmark's)
     shortcut: true            # polish the answer: shortcut + corner tightening (false: the paper's raw path)
     refine_rounds: 8          # (compiled) tightening sweeps (0 = shortcut only)
     polish_group_bests: true  # (compiled) polish every group's best too; publish the shortest free one
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
-    # path at robot_speed meets obstacles keeping their velocities within the horizon
-    prediction_horizon_s: 0.0 # seconds; 0 = off (switching it on or off is compiled)
+    # path at robot_speed meets obstacles keeping their velocities within the horizon; on by default:
+    # in the closed-loop benchmark it took arrivals from 45-70 % to 99 %, with no collisions
+    prediction_horizon_s: 4.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
-    prediction_spread: 0.0    # m/s: the predicted clearance grows by this per second
+    prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

@@ -1,7 +1,8 @@
 """Sim and planner on a real ROS 2 Jazzy install: ``ros2 launch sepso_planner sepso_demo.launch.py``.
 
 Mirrors ``demo`` (sepso_planner/demo/cli.py): the paper scenario in lockstep,
-one second of motion per frame, the shipped config/{sim,planner}.yaml.
+one second of motion per frame, the shipped config/{sim,planner}.yaml, and
+config/paper.yaml on top for the planner (the paper's point robot, no prediction).
 Arguments: scenario (default paper), lockstep (default true), device (default auto).
 """
 
@@ -27,5 +28,6 @@ def generate_launch_description():
              parameters=[os.path.join(config, 'sim.yaml'),
                          {'scenario': scenario, 'lockstep': lockstep, 'time_scale': 10.0}]),
         Node(package='sepso_planner', executable='planner', name='planner', output='screen',
-             parameters=[os.path.join(config, 'planner.yaml'), {'device': device}]),
+             parameters=[os.path.join(config, 'planner.yaml'), os.path.join(config, 'paper.yaml'),
+                         {'device': device}]),
     ])

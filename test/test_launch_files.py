@@ -80,6 +80,8 @@ def test_the_demo_launch_file_starts_both_nodes_with_shipped_files(monkeypatch):
     for node in nodes:
         assert node["executable"] in console_scripts()
         assert Path(node["parameters"][0]).is_file()
+    planner = next(n for n in nodes if n["executable"] == "planner")
+    assert [Path(f).name for f in planner["parameters"][:2]] == ["planner.yaml", "paper.yaml"]  # the paper's scene
 
 
 def test_the_rviz_config_shows_map_plan_markers_and_poses_in_the_map_frame():

@@ -109,7 +109,7 @@ def test_a_frame_gets_a_stamped_path_from_start_to_goal_and_a_status(graph):
     heading = math.atan2(points[1, 1] - points[0, 1], points[1, 0] - points[0, 0])
     assert 2 * math.atan2(q.z, q.w) == pytest.approx(heading, abs=1e-6)
     assert status["iterations"] > 0 and status["plan_time_ms"] > 0 and status["length_m"] > 4.2
-    assert status["predicted_contacts"] == 0  # prediction is off by default
+    assert status["predicted_contacts"] == 0  # the box drifts at 1 cm/s: nothing to meet
     assert status["stop_reason"] in ("auto_truncation", "time_budget") and status["truncated"]
 
 
@@ -228,8 +228,13 @@ def test_a_valid_runtime_change_takes_effect_before_the_next_plan(graph):
     assert status["status"] == "OK"
 
 
-def test_prediction_switched_on_at_runtime_plans_with_it(graph):
+def test_prediction_switched_off_and_on_at_runtime_rebuilds_and_plans_with_it(graph):
     g, planner, client = graph
+    assert planner._pool.base.config.predicts  # on by default
+    (result,) = planner.set_parameters([Parameter("prediction_horizon_s", value=0.0)])
+    assert result.successful and g.spin_until(lambda: not planner._pool.base.config.predicts, timeout=15.0)
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK"
     result = planner.set_parameters([Parameter("prediction_horizon_s", value=3.0), Parameter("robot_speed", value=0.5)])
     assert all(r.successful for r in result)
     assert g.spin_until(lambda: planner._pool.base.config.predicts, timeout=15.0)  # switching it on is a rebuild

@@ -7,17 +7,28 @@ from sepso_planner.nodes import planner_params
 DEFAULTS = {spec.name: spec.default for spec in planner_params.PARAMS}
 
 
-def test_the_defaults_configure_the_paper_planner_without_prediction():
+def test_the_defaults_are_a_robots_and_paper_yaml_gives_the_papers():
+    """Clearance and prediction as the closed-loop benchmark ran them; config/paper.yaml takes both away."""
+    import yaml
+
+    from sepso_planner.demo.processes import paper_parameters
+
     cfg = planner_params.engine_config(DEFAULTS)
     assert (cfg.groups, cfg.particles, cfg.waypoints) == (8, 170, 8)
-    assert not cfg.predicts
+    assert cfg.predicts and (cfg.prediction_horizon_s, cfg.prediction_spread) == (4.0, 0.05)
+    assert DEFAULTS["robot_radius"] == 0.08
+    paper = {**DEFAULTS, **paper_parameters()}
+    planner_params.validate(paper)
+    assert not planner_params.engine_config(paper).predicts and paper["robot_radius"] == 0.0
+    assert set(paper_parameters()) <= set(DEFAULTS)
 
 
 def test_prediction_parameters_reach_the_engine_and_only_switching_it_on_or_off_rebuilds():
+    off = {**DEFAULTS, "prediction_horizon_s": 0.0}
     on = {**DEFAULTS, "prediction_horizon_s": 4.0, "robot_speed": 0.5}
     cfg = planner_params.engine_config(on)
     assert cfg.predicts and cfg.prediction_horizon_s == 4.0 and cfg.robot_speed == 0.5
-    assert planner_params.needs_rebuild(DEFAULTS, on)
+    assert planner_params.needs_rebuild(off, on) and planner_params.needs_rebuild(on, off)
     for name, value in [("prediction_horizon_s", 2.0), ("prediction_weight", 1.0), ("robot_speed", 0.2),
                         ("prediction_spread", 0.1), ("alpha", 0.5), ("robot_radius", 0.1), ("seed", 7),
                         ("hyperparams_file", "evolved_path"), ("torch_threads", 2)]:
@@ -31,7 +42,7 @@ def test_what_is_compiled_into_the_engine_rebuilds_it(name, value):
 
 
 def test_an_engine_takes_new_values_but_keeps_what_it_was_compiled_with():
-    built = planner_params.engine_config(DEFAULTS, 256)
+    built = planner_params.engine_config({**DEFAULTS, "prediction_horizon_s": 0.0}, 256)
     changed = {**DEFAULTS, "particles": 20, "alpha": 0.6, "prediction_horizon_s": 3.0, "delta": 0.2}
     cfg = planner_params.applied_config(built, changed)
     assert (cfg.particles, cfg.edge_capacity, cfg.predicts) == (170, 256, False)  # compiled: they wait for a rebuild

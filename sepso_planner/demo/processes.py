@@ -15,8 +15,9 @@ from pathlib import Path
 
 import yaml
 
+from sepso_planner.engine.shipped import shipped_file
+
 NODES = {"sim": "sepso_planner.nodes.sim_node", "planner": "sepso_planner.nodes.planner_node"}
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
 
 
 def unique_domain_id() -> int:
@@ -32,19 +33,28 @@ def node_environment(domain_id: int) -> dict[str, str]:
     return env
 
 
+def _parameters(file: str, node: str) -> dict:
+    """The ``ros__parameters`` of ``node`` in the shipped ``config/<file>`` (source tree or install)."""
+    return yaml.safe_load(shipped_file(file, what="parameter file").read_text())[node]["ros__parameters"]
+
+
 def shipped_parameters(node: str) -> dict:
-    """The ``ros__parameters`` of ``config/<node>.yaml`` (source tree or install)."""
-    path = CONFIG_DIR / f"{node}.yaml"
-    if not path.is_file():
-        from ament_index_python.packages import get_package_share_directory
-
-        path = Path(get_package_share_directory("sepso_planner")) / "config" / f"{node}.yaml"
-    return yaml.safe_load(path.read_text())[node]["ros__parameters"]
+    """The node's declared defaults, as ``config/<node>.yaml`` ships them."""
+    return _parameters(f"{node}.yaml", node)
 
 
-def write_params_file(path: Path, overrides: dict[str, dict]) -> Path:
-    """One params file for all nodes: shipped defaults, then ``overrides[node]``."""
-    doc = {node: {"ros__parameters": {**shipped_parameters(node), **overrides.get(node, {})}} for node in NODES}
+def paper_parameters() -> dict:
+    """The planner parameters of ``config/paper.yaml``: the paper's robot (no clearance, no prediction)."""
+    return _parameters("paper.yaml", "planner")
+
+
+def write_params_file(path: Path, overrides: dict[str, dict], paper: bool = True) -> Path:
+    """One params file for all nodes: shipped defaults, the paper's planner settings (unless not ``paper``),
+    then ``overrides[node]``.  The runs here are the paper's scene, so by default they plan as the paper does."""
+    layers = {node: shipped_parameters(node) for node in NODES}
+    if paper:
+        layers["planner"].update(paper_parameters())
+    doc = {node: {"ros__parameters": {**layers[node], **overrides.get(node, {})}} for node in NODES}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return path
