@@ -215,8 +215,8 @@ def test_compiled_plans_do_not_recompile_when_the_obstacle_count_changes():
         torch._dynamo.config.error_on_recompile = False
 
 
-def test_penalty_clearance_and_prediction_values_change_without_a_recompile():
-    """alpha, beta, the robot radius and the prediction's numbers reach the compiled step as tensors."""
+def test_penalty_and_prediction_values_change_without_a_recompile():
+    """alpha, beta and the prediction's numbers reach the compiled step as tensors (the radius does not: see _scalar)."""
     moving = Obstacle("wall", WALL.polygon, (0.05, 0.0))
     cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32,
                         refine_rounds=1, prediction_horizon_s=2.0)
@@ -229,7 +229,6 @@ def test_penalty_clearance_and_prediction_values_change_without_a_recompile():
         for change in changes:
             p.config = p.config.with_changes(**change)
             assert p.plan(Scene((moving,), BOUNDS), (0.5, 0.5), (3.7, 0.5)).iterations > 0
-        assert p.plan(Scene((moving,), BOUNDS, 0.07), (0.5, 0.5), (3.7, 0.5)).iterations > 0
     finally:
         torch._dynamo.config.error_on_recompile = False
 

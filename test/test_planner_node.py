@@ -584,3 +584,16 @@ def test_autostart_with_a_bad_parameter_file_stops_with_the_reason(tmp_path):
             PlannerNode(context=g.context)
     finally:
         g.close()
+
+
+def test_a_new_robot_radius_applies_once_its_engines_are_built(graph):
+    """The radius is compiled into the engines: the current ones keep planning with the old one meanwhile."""
+    from shapely.geometry import LineString, Polygon
+
+    g, planner, client = graph
+    (result,) = planner.set_parameters([Parameter("robot_radius", value=0.3)])
+    assert result.successful
+    assert g.spin_until(lambda: planner._pool.built_from["robot_radius"] == 0.3, timeout=15.0)
+    _, status = send_and_wait(g, client)
+    assert status["status"] == "OK" and g.spin_until(lambda: client.plans, timeout=5.0)
+    assert LineString(path_points(client.plans[-1])).distance(Polygon(BOX.polygon)) > 0.3

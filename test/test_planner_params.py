@@ -30,12 +30,12 @@ def test_prediction_parameters_reach_the_engine_and_only_switching_it_on_or_off_
     assert cfg.predicts and cfg.prediction_horizon_s == 4.0 and cfg.robot_speed == 0.5
     assert planner_params.needs_rebuild(off, on) and planner_params.needs_rebuild(on, off)
     for name, value in [("prediction_horizon_s", 2.0), ("prediction_weight", 1.0), ("robot_speed", 0.2),
-                        ("prediction_spread", 0.1), ("alpha", 0.5), ("robot_radius", 0.1), ("seed", 7),
+                        ("prediction_spread", 0.1), ("alpha", 0.5), ("seed", 7),
                         ("hyperparams_file", "evolved_path"), ("torch_threads", 2)]:
         assert not planner_params.needs_rebuild(on, {**on, name: value}), name
 
 
-@pytest.mark.parametrize("name, value", [("particles", 20), ("waypoints", 6), ("refine_rounds", 2),
+@pytest.mark.parametrize("name, value", [("particles", 20), ("waypoints", 6), ("refine_rounds", 2), ("robot_radius", 0.1),
                                          ("edge_capacities", [64]), ("compile", False)])
 def test_what_is_compiled_into_the_engine_rebuilds_it(name, value):
     assert planner_params.needs_rebuild(DEFAULTS, {**DEFAULTS, name: value})

@@ -135,7 +135,7 @@ class Planner:
         usable = np.isfinite(pts).all(1) & (pts[:, 0] >= b.xmin) & (pts[:, 0] <= b.xmax) & (pts[:, 1] >= b.ymin) & (pts[:, 1] <= b.ymax)
         tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype)
         as_t = torch.as_tensor(np.nan_to_num(pts), dtype=self.dtype, device=self.device)
-        hits = points_in_collision(as_t, tensors, self._scalar("radius", scene.robot_radius)).cpu().numpy()
+        hits = points_in_collision(as_t, tensors, scene.robot_radius).cpu().numpy()
         return ~usable | hits
 
     def nearest_free(self, scene: Scene, point, tolerance: float, rings: int = 8, per_ring: int = 32) -> np.ndarray | None:
@@ -154,11 +154,14 @@ class Planner:
         return candidates[free[0]] if free.size else None
 
     def _scalar(self, role: str, value: float) -> torch.Tensor:
-        """The () tensor of ``role`` (alpha, radius, ...) holding ``value``, refilled in place when it changes.
+        """The () tensor of ``role`` (alpha, beta, the prediction's numbers) holding ``value``, refilled in place.
 
-        torch.compile specialises on Python floats: a new alpha or robot radius
-        would otherwise compile the whole step again.  One tensor per role, as
-        the compiled step also guards on which of its inputs are the same tensor.
+        torch.compile specialises on Python floats: a new alpha would otherwise
+        compile the whole step again.  One tensor per role, as the compiled step
+        also guards on which of its inputs are the same tensor.  The robot radius
+        stays a float: as a tensor inside the contact kernel it made a plan of
+        the paper scene 2.2x slower (10.9 -> 23.9 ms, one thread), so a new
+        radius is a new compiled variant (the node builds it off the executor).
         """
         held = self._scalars.get(role)
         if held is None:
@@ -183,7 +186,7 @@ class Planner:
             start, goal = np.array(b.lower), np.array(b.upper)
             problem = self._problem_tensors(scene, start, goal)
             line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
-            self._polish_best(line.expand(self._candidate_count(), -1), problem, self._scalar("radius", scene.robot_radius))
+            self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
         self.reset()
         self._finish_s = 0.0  # it timed the polish's compilation, not a plan's finish
         return time.perf_counter() - t0
@@ -202,8 +205,7 @@ class Planner:
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         deadline = t0 + self.config.time_budget_s if self.config.time_budget_s > 0 else math.inf
-        radius = self._scalar("radius", scene.robot_radius)
-        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, radius, deadline)
+        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius, deadline)
         finish_t0 = time.perf_counter()
         result = self._result(state, best, problem, scene, iterations, reason, t0)
         self._finish_s = time.perf_counter() - finish_t0
@@ -239,7 +241,7 @@ class Planner:
             if not scene.bounds.contains(*p):
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
         points = torch.stack([problem.start, problem.goal])
-        hits = points_in_collision(points, problem, self._scalar("radius", scene.robot_radius), self._kernel).tolist()
+        hits = points_in_collision(points, problem, scene.robot_radius, self._kernel).tolist()
         if hits[0]:
             return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
         if hits[1]:
@@ -313,7 +315,7 @@ class Planner:
         return state, best, budget, StopReason.MAX_ITERATIONS
 
     def _result(self, state, best, problem, scene, iterations, reason, t0) -> PlanResult:
-        radius = self._scalar("radius", scene.robot_radius)
+        radius = scene.robot_radius
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
         full = None
@@ -336,7 +338,7 @@ class Planner:
             elapsed_s=time.perf_counter() - t0, message=message,
         )
 
-    def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: torch.Tensor) -> tuple[int, float]:
+    def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: float) -> tuple[int, float]:
         """``Q_p`` of one path ``(P, 2)`` and its penalty ``α_p·Q_p^β``; ``(0, 0.0)`` without prediction."""
         p = problem.prediction
         if p is None:
@@ -355,7 +357,7 @@ class Planner:
         ends = problem.start.expand(c, 1, 2), problem.goal.expand(c, 1, 2)
         return torch.cat([ends[0], x.reshape(c, 2, w).transpose(1, 2), ends[1]], dim=1)
 
-    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: torch.Tensor) -> np.ndarray | None:
+    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> np.ndarray | None:
         """The best polished candidate ``(C, D)`` that passes the exact check, or None if none does.
 
         Best is shortest; with prediction, the raw candidates compete too and

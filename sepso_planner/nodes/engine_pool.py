@@ -59,8 +59,10 @@ class EnginePool:
     def __init__(self, build: Build, apply: Apply, values: dict, on_built: Callable[[Built], None] | None = None):
         self._build, self._apply, self._on_built = build, apply, on_built
         self._values = dict(values)  # the latest parameter values
+        self._built_from = {0: dict(values)}  # generation -> the values its engines were built from
         self._lock = threading.Lock()
         self._generation = 0
+        self._in_use = 0  # the generation of the engines in use
         self._engines: dict[int, Planner] = {}  # the generation in use, by capacity
         self._next: dict[int, Planner] = {}  # the generation being rebuilt, until it is complete
         self._wanted: set[int] = set()  # capacities the next generation must have before it swaps in
@@ -125,6 +127,7 @@ class EnginePool:
                 self._apply(engine, self._values)
             wanted = set(capacities or (set(self._engines) | self._wanted | {c for _, c in self._queued}))
             self._generation += 1
+            self._built_from[self._generation] = dict(values)
             self._next, self._failed, self._wanted = {}, {}, wanted
             for capacity in sorted(self._wanted):
                 self._queue(self._generation, capacity)
@@ -134,6 +137,12 @@ class EnginePool:
         """The smallest engine in use (its config is the node's current engine configuration)."""
         with self._lock:
             return self._engines[min(self._engines)]
+
+    @property
+    def built_from(self) -> dict:
+        """The parameter values the engines in use were built from (what they compiled in)."""
+        with self._lock:
+            return self._built_from[self._in_use]
 
     @property
     def capacities(self) -> list[int]:
@@ -167,6 +176,8 @@ class EnginePool:
         """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""
         if self._wanted and self._wanted <= set(self._next):
             self._engines, self._next, self._wanted = self._next, {}, set()
+            self._in_use = self._generation
+            self._built_from = {self._generation: self._built_from[self._generation]}
 
     def _work(self) -> None:
         while (job := self._jobs.get()) is not None:

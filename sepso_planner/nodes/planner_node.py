@@ -487,10 +487,14 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         return path_message(result.waypoints, header, self._p["path_resolution"], goal_yaw)
 
     def _current_scene(self) -> Scene:
-        """The last good obstacle message as a Scene, converted once per message and parameter set."""
-        key = (tuple(self._p["bounds"]), self._p["robot_radius"])
+        """The last good obstacle message as a Scene, converted once per message and parameter set.
+
+        The clearance is the one the engines in use were compiled for: a new
+        ``robot_radius`` applies once its engines are built.
+        """
+        key = (tuple(self._p["bounds"]), self._pool.built_from["robot_radius"])
         if self._scene is None or self._scene_key != key:
-            self._scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), self._p["robot_radius"])
+            self._scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), key[1])
             self._scene_key = key
         return self._scene
 
@@ -514,7 +518,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
 def build_engine(values: dict, capacity: int) -> Planner:
     """A warmed-up engine for parameter values ``values`` and ``capacity`` edges (runs on the pool's thread)."""
     planner = Planner(pp.engine_config(values, capacity), pp.load_hyper(values))
-    planner.warmup(Scene((), pp.bounds(values)))
+    planner.warmup(Scene((), pp.bounds(values), values["robot_radius"]))  # the radius is compiled in
     return planner
 
 

@@ -64,9 +64,10 @@ PARAMS = (
 )
 
 # Engine settings compiled into its step (tensor shapes, device, loop counts): a change needs new engines.
-# So does switching prediction on or off; every other parameter applies to the engines in use.
+# So do the robot radius (a compiled constant: as a tensor it slowed the contact kernel 2.2x) and
+# switching prediction on or off; every other parameter applies to the engines in use.
 COMPILED = ("groups", "particles", "waypoints", "device", "compile", "refine_rounds", "polish_group_bests")
-REBUILD = set(COMPILED) | {"edge_capacities"}
+REBUILD = set(COMPILED) | {"edge_capacities", "robot_radius"}
 MAX_CAPACITY = 1 << 20
 
 
