@@ -346,15 +346,22 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         """The newest good pose among ``msg`` and those queued behind it; the others are refused on plan_status."""
         good = None
         for pose in (msg, *_queued(sub)):
-            frame = pose.header.frame_id
-            if frame != self._p["frame_id"]:
-                where = f"in frame {frame!r}" if frame else "without a frame_id"
-                self._refuse_pose(NodeStatus.WRONG_FRAME, f"{name} {where}, expected '{self._p['frame_id']}'")
-            elif not pose_is_finite(pose):
-                self._refuse_pose(NodeStatus.INVALID_POSE, f"{name} has a non-finite position or orientation")
-            else:
+            problem = self._pose_problem(name, pose)
+            if problem is None:
                 good = pose
+            else:
+                self._refuse_pose(*problem)
         return good
+
+    def _pose_problem(self, name: str, pose: PoseStamped) -> tuple[NodeStatus, str] | None:
+        """Why a start or goal cannot be taken (another frame or none, a non-finite value), or None."""
+        frame = pose.header.frame_id
+        if frame != self._p["frame_id"]:
+            where = f"in frame {frame!r}" if frame else "without a frame_id"
+            return NodeStatus.WRONG_FRAME, f"{name} {where}, expected '{self._p['frame_id']}'"
+        if not pose_is_finite(pose):
+            return NodeStatus.INVALID_POSE, f"{name} has a non-finite position or orientation"
+        return None
 
     def _refuse_pose(self, code: NodeStatus, message: str) -> None:
         """Count, log and report a refused start or goal; the last good one stays in use."""
@@ -436,18 +443,23 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
 
     def _engine_for(self, scene: Scene, header: Header) -> Planner | None:
         """The engine for ``scene``, or None with the frame answered: too many edges, or its engine not built yet."""
-        frame, edges = stamp_tuple(header.stamp), scene.num_edges
-        if edges > self._p["max_edges"]:
-            self._answer(NodeStatus.TOO_MANY_EDGES, frame, f"{edges} obstacle edges, more than max_edges {self._p['max_edges']}")
-            return None
-        engine = self._pool.engine_for(edges)
+        engine, code, message = self._engine_or_why(scene.num_edges)
         if engine is None:
-            failure = self._pool.failure(edges)
-            code = NodeStatus.NO_ENGINE if failure else NodeStatus.REBUILDING
-            message = failure or f"{edges} obstacle edges: building an engine for them ({self._pool.building()} queued)"
-            self._answer(code, frame, message)
-            self._waiting = None if failure else header
+            self._answer(code, stamp_tuple(header.stamp), message)
+            self._waiting = header if code == NodeStatus.REBUILDING else None
         return engine
+
+    def _engine_or_why(self, edges: int) -> tuple[Planner | None, NodeStatus | None, str]:
+        """The engine for ``edges`` obstacle edges, or None with the status and reason why there is none."""
+        if edges > self._p["max_edges"]:
+            return None, NodeStatus.TOO_MANY_EDGES, f"{edges} obstacle edges, more than max_edges {self._p['max_edges']}"
+        engine = self._pool.engine_for(edges)
+        if engine is not None:
+            return engine, None, ""
+        failure = self._pool.failure(edges)
+        if failure:
+            return None, NodeStatus.NO_ENGINE, failure
+        return None, NodeStatus.REBUILDING, f"{edges} obstacle edges: building an engine for them ({self._pool.building()} queued)"
 
     # -- plans on request -------------------------------------------------------
 
@@ -466,16 +478,13 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         if self._scene_msg is None:
             raise _Refused("no obstacle message received yet")
         for name, pose in (("start", request.start), ("goal", request.goal)):
-            if pose.header.frame_id != self._p["frame_id"]:
-                raise _Refused(f"{name} in frame {pose.header.frame_id!r}, expected '{self._p['frame_id']}'")
-            if not pose_is_finite(pose):
-                raise _Refused(f"{name} has a non-finite position or orientation")
+            problem = self._pose_problem(name, pose)
+            if problem is not None:
+                raise _Refused(problem[1])
         scene = self._current_scene()
-        if scene.num_edges > self._p["max_edges"]:
-            raise _Refused(f"{scene.num_edges} obstacle edges, more than max_edges {self._p['max_edges']}")
-        engine = self._pool.engine_for(scene.num_edges)
+        engine, _, why = self._engine_or_why(scene.num_edges)
         if engine is None:
-            raise _Refused(f"no engine for {scene.num_edges} edges yet (being built)")
+            raise _Refused(why)
         goal = engine.nearest_free(scene, pose_xy(request.goal), max(0.0, float(request.tolerance)))
         if goal is None:
             raise _Refused(f"goal {pose_xy(request.goal)} is blocked, and so is every point within {request.tolerance} m")
