@@ -2,7 +2,7 @@
 
 A compiled plan runs on tensors padded to a fixed edge capacity, and a new
 capacity, or a parameter that changes the compiled step (swarm sizes, device,
-polish rounds, prediction on or off), means torch.compile again: tens of
+polish rounds, robot radius, prediction on or off), means torch.compile again: tens of
 seconds on a busy CPU.  None of that may happen inside a callback.  The pool
 keeps a ladder of engines, one per capacity, compiled at start-up, and builds
 new ones on a worker thread:
@@ -15,8 +15,8 @@ new ones on a worker thread:
 - ``rebuild`` starts a new generation from new parameter values; the old one
   keeps planning until every capacity it had is rebuilt, then the two swap;
 - ``reconfigure`` applies what needs no new engine (AT, PI, penalties,
-  clearance, prediction numbers, the hyper-parameter table, the seed) to
-  every engine at once.
+  prediction numbers, the hyper-parameter table, the seed) to every engine
+  at once.
 
 No rclpy here: the node passes the build function and the wake-up callback.
 """
