@@ -74,5 +74,5 @@ def test_the_disc_check_agrees_with_the_engine_on_still_obstacles(start, end):
     robot, after = np.array(start), np.array(end)
     shapely_says = closed_loop.touches(robot, [SQUARE], [SQUARE], radius, 50, after)
     tensors = square_scene(radius).to_tensors(16, "cpu", torch.float64)
-    engine_says = bool(contact_count(torch.tensor([[start, end]], dtype=torch.float64), tensors, radius)[0] > 0)
+    engine_says = bool(contact_count(torch.tensor([[start, end]], dtype=torch.float64), tensors.edges, radius)[0] > 0)
     assert shapely_says == engine_says

@@ -164,7 +164,7 @@ def test_frame_step_keeps_every_nth_frame(small_path_config):
     stepped = problems.scenario_frames("paper", 3, small_path_config, "cpu", step=2)
     for a, b in zip(stepped, every[::2]):
         torch.testing.assert_close(a.tensors.start, b.tensors.start)
-        torch.testing.assert_close(a.tensors.edge_c, b.tensors.edge_c)
+        torch.testing.assert_close(a.tensors.edges.c, b.tensors.edges.c)
 
 
 def test_geometric_mean_floors_runs_that_underflowed_at_the_optimum():

@@ -29,7 +29,7 @@ def contacts(paths, polygons, radius=0.0, capacity=None):
     """Contact counts ``(B,)`` of paths ``(B, P, 2)`` among ``polygons``."""
     scene = make_scene(polygons, radius)
     tensors = scene.to_tensors(capacity or max(scene.num_edges, 1), "cpu")
-    return geometry.contact_count(torch.tensor(paths, dtype=torch.float32), tensors, radius)
+    return geometry.contact_count(torch.tensor(paths, dtype=torch.float32), tensors.edges, radius)
 
 
 def collides(path, *polygons, radius=0.0) -> bool:
@@ -220,22 +220,22 @@ def test_with_zero_radius_the_count_is_the_number_of_crossings():
 )
 def test_points_in_collision(point, radius, expected):
     tensors = make_scene([SQUARE], radius).to_tensors(16, "cpu")
-    hit = geometry.points_in_collision(torch.tensor([point], dtype=torch.float32), tensors, radius)
+    hit = geometry.points_in_collision(torch.tensor([point], dtype=torch.float32), tensors.edges, radius)
     assert hit.tolist() == [expected]
 
 
 def test_points_in_collision_checks_each_point():
     tensors = make_scene([SQUARE, shift(SQUARE, 2.0, 0.0)]).to_tensors(16, "cpu")
     points = torch.tensor([(1.5, 1.5), (2.5, 1.5), (3.5, 1.5), (0.0, 0.0)])
-    assert geometry.points_in_collision(points, tensors, 0.0).tolist() == [True, False, True, False]
+    assert geometry.points_in_collision(points, tensors.edges, 0.0).tolist() == [True, False, True, False]
 
 
 def test_a_zero_length_edge_touches_only_what_is_near_its_point():
     """A degenerate edge (both ends equal in float32) is a point, not a line through everything."""
     c = torch.tensor([[1.0, 1.0]])
-    valid = torch.tensor([True])
+    point = geometry.Edges(c, c, torch.tensor([True]), torch.zeros(1))
     far_px, far_py = torch.tensor([[4.0], [4.5]]), torch.tensor([[-3.0], [-3.0]])  # a segment 5 m away
     near_px, near_py = torch.tensor([[0.9], [1.1]]), torch.tensor([[1.05], [1.05]])  # passing 5 cm from it
-    assert geometry.contact_count_lanes(far_px, far_py, c, c, valid, 0.1).item() == 0
-    assert geometry.contact_count_lanes(near_px, near_py, c, c, valid, 0.1).item() > 0
-    assert geometry.contact_count_lanes(near_px, near_py, c, c, valid, 0.01).item() == 0
+    assert geometry.contact_count_lanes(far_px, far_py, point, 0.1).item() == 0
+    assert geometry.contact_count_lanes(near_px, near_py, point, 0.1).item() > 0
+    assert geometry.contact_count_lanes(near_px, near_py, point, 0.01).item() == 0

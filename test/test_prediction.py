@@ -25,7 +25,7 @@ def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0, spread=0.0
     """Q_p of one path ``(P, 2)`` among ``obstacles``."""
     t = Scene(tuple(obstacles), BOUNDS, radius).to_tensors(16, "cpu", torch.float64, moving_only=True)
     px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
-    return float(predicted_contact_count_lanes(px, py, t.edge_c, t.edge_d, t.edge_valid, t.edge_v, radius, speed,
+    return float(predicted_contact_count_lanes(px, py, t.edges, t.edge_v, radius, speed,
                                                horizon, spread)[0])
 
 
@@ -65,7 +65,7 @@ def test_a_still_moving_obstacle_counts_as_the_static_count_at_time_zero():
     path = [(1.0, 3.1), (3.0, 3.1)]
     scene = Scene((crawling,), BOUNDS).to_tensors(16, "cpu", torch.float64)
     px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
-    now = float(contact_count_lanes(px, py, scene.edge_c, scene.edge_d, scene.edge_valid, 0.0)[0])
+    now = float(contact_count_lanes(px, py, scene.edges, 0.0)[0])
     assert now > 0 and predicted(path, [crawling]) == now
 
 

@@ -58,7 +58,7 @@ def test_shapely_check_agrees_with_the_engine_contact_count(radius):
     scene = Scene((Obstacle("square", SQUARE),), Bounds(-1, -1, 4, 4), radius)
     tensors = scene.to_tensors(16, "cpu", torch.float64)
     for name, (path, touches) in PATHS.items():
-        engine = float(contact_count(torch.tensor([path], dtype=torch.float64), tensors, radius)[0]) > 0
+        engine = float(contact_count(torch.tensor([path], dtype=torch.float64), tensors.edges, radius)[0]) > 0
         independent = path_collides(np.array(path), [SQUARE], radius)
         assert engine == independent, name
         if radius == 0:
@@ -70,6 +70,6 @@ def test_shapely_check_agrees_with_the_engine_on_a_batch_of_random_paths():
     scene = Scene((Obstacle("square", SQUARE),), Bounds(-1, -1, 4, 4))
     tensors = scene.to_tensors(16, "cpu", torch.float64)
     paths = rng.uniform(-0.5, 3.5, (200, 4, 2))  # (B, P, 2)
-    engine = (contact_count(torch.as_tensor(paths), tensors, 0.0) > 0).numpy()
+    engine = (contact_count(torch.as_tensor(paths), tensors.edges, 0.0) > 0).numpy()
     independent = np.array([path_collides(p, [SQUARE]) for p in paths])
     np.testing.assert_array_equal(engine, independent)

@@ -15,7 +15,7 @@ WALL = ((1.8, 0.0), (2.2, 0.0), (2.2, 3.0), (1.8, 3.0))
 def run(paths, polygons, radius=0.0, rounds=8):
     scene = Scene(tuple(Obstacle(f"o{i}", p) for i, p in enumerate(polygons)), BOUNDS, radius)
     t = scene.to_tensors(16, "cpu")
-    return polish(torch.tensor(np.asarray(paths), dtype=torch.float32), t.edge_c, t.edge_d, t.edge_valid, radius, rounds)
+    return polish(torch.tensor(np.asarray(paths), dtype=torch.float32), t.edges, radius, rounds)
 
 
 def length(path):

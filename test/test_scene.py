@@ -75,18 +75,18 @@ def test_to_tensors_pads_to_the_capacity_with_invalid_zero_length_edges():
     scene = Scene((Obstacle("box", SQUARE), Obstacle("tri", TRIANGLE)), BOUNDS)
     t = scene.to_tensors(16, "cpu")
     assert t.num_edges == 7
-    assert t.edge_c.shape == t.edge_d.shape == (16, 2) and t.edge_valid.shape == (16,)
-    assert t.edge_c.dtype == torch.float32 and t.edge_valid.dtype == torch.bool
-    assert t.edge_valid.tolist() == [True] * 7 + [False] * 9
-    assert torch.equal(t.edge_c[7:], t.edge_d[7:])
+    assert t.edges.c.shape == t.edges.d.shape == (16, 2) and t.edges.valid.shape == (16,)
+    assert t.edges.c.dtype == torch.float32 and t.edges.valid.dtype == torch.bool
+    assert t.edges.valid.tolist() == [True] * 7 + [False] * 9
+    assert torch.equal(t.edges.c[7:], t.edges.d[7:])
     # The real edges chain each polygon counter-clockwise.
-    assert torch.equal(t.edge_d[:3], t.edge_c[1:4]) and torch.equal(t.edge_d[3], t.edge_c[0])
+    assert torch.equal(t.edges.d[:3], t.edges.c[1:4]) and torch.equal(t.edges.d[3], t.edges.c[0])
 
 
 def test_clockwise_input_is_stored_counter_clockwise():
     ccw = Scene((Obstacle("box", SQUARE),), BOUNDS).to_tensors(4, "cpu")
     cw = Scene((Obstacle("box", SQUARE[::-1]),), BOUNDS).to_tensors(4, "cpu")
-    as_set = lambda t: {(tuple(c), tuple(d)) for c, d in zip(t.edge_c.tolist(), t.edge_d.tolist())}  # noqa: E731
+    as_set = lambda t: {(tuple(c), tuple(d)) for c, d in zip(t.edges.c.tolist(), t.edges.d.tolist())}  # noqa: E731
     assert as_set(cw) == as_set(ccw)
 
 

@@ -142,7 +142,7 @@ def tiny_problem():
     ell = Obstacle("ell", ((0.5, 3.0), (1.5, 3.0), (1.5, 3.3), (0.8, 3.3), (0.8, 3.8), (0.5, 3.8)))
     scene = Scene((wall, ell), Bounds(0.0, 0.0, 4.0, 4.0), 0.05)
     t = scene.to_tensors(16, "cpu")
-    problem = PathTensors(torch.tensor([0.5, 2.0]), torch.tensor([3.5, 2.0]), t.edge_c, t.edge_d, t.edge_valid)
+    problem = PathTensors(torch.tensor([0.5, 2.0]), torch.tensor([3.5, 2.0]), t.edges)
     return scene, problem
 
 

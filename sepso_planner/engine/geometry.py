@@ -5,11 +5,19 @@ for ``B`` paths of ``P`` points (start and goal included), so the path axis is
 innermost and every test below is one full-width SIMD lane on CPU (or one
 coalesced thread on CUDA) once ``torch.compile`` fuses it.  Obstacles come as
 one flat list of ``E`` directed edges ``c -> d`` of counter-clockwise polygons,
-padded with zero-length edges that ``edge_valid`` masks out
-(:class:`sepso_planner.engine.scene.SceneTensors`).
+padded with zero-length edges that ``valid`` masks out (:class:`Edges`,
+built by :class:`sepso_planner.engine.scene.SceneTensors`).
+
+A disc obstacle (a person, as trackers report them) is one more row: a
+zero-length edge at its centre whose ``reach`` is its radius.  Against a
+zero-length edge the tests below reduce to the distance from each path
+segment to that point, so a disc is exact and costs one row, where a polygon
+around it would cost one per side and still cut its corners.
 """
 
 from __future__ import annotations
+
+from typing import NamedTuple
 
 import torch
 
@@ -18,20 +26,22 @@ import torch
 CONTACT_TOLERANCE = 1e-5
 
 
+class Edges(NamedTuple):
+    """The obstacle rows of one scene on the planning device, padded to a fixed capacity ``E``."""
+
+    c: torch.Tensor  # (E, 2) edge starts (a disc's centre)
+    d: torch.Tensor  # (E, 2) edge ends (a disc's centre again)
+    valid: torch.Tensor  # (E,) bool, False on padding
+    reach: torch.Tensor  # (E,) clearance added to the robot radius: a disc's radius, 0 for polygon edges
+
+
 def path_length_lanes(px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
     """Polyline length of each path: ``(P, B) -> (B,)``."""
     dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]  # (S, B)
     return (dx * dx + dy * dy).sqrt().sum(0)
 
 
-def contact_count_lanes(
-    px: torch.Tensor,
-    py: torch.Tensor,
-    edge_c: torch.Tensor,
-    edge_d: torch.Tensor,
-    edge_valid: torch.Tensor,
-    radius: float,
-) -> torch.Tensor:
+def contact_count_lanes(px: torch.Tensor, py: torch.Tensor, edges: Edges, radius: float) -> torch.Tensor:
     """Count the collisions of each path with the obstacles inflated by ``radius``.
 
     This is the one exact collision check of the package: a path is
@@ -41,26 +51,24 @@ def contact_count_lanes(
     the number of polygons containing it, which catches a segment lying
     wholly inside an obstacle (and grades how deep a path is in one).  For
     ``radius == 0`` and paths in general position it equals the paper's
-    crossing count Q.
+    crossing count Q.  A disc row counts the segments that come within
+    ``radius`` plus its own radius of its centre.
 
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
-        edge_c, edge_d: ``(E, 2)`` edge start and end vertices.
-        edge_valid: ``(E,)`` bool, True for real edges.
+        edges: the scene's rows, ``E`` of them.
         radius: robot radius (clearance), same unit as the coordinates.
     Returns:
         ``(B,)`` float tensor of counts.
     """
-    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edge_c, edge_d, edge_valid, radius, radius)
+    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
     return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
 
 def predicted_contact_count_lanes(
     px: torch.Tensor,
     py: torch.Tensor,
-    edge_c: torch.Tensor,
-    edge_d: torch.Tensor,
-    edge_valid: torch.Tensor,
+    edges: Edges,
     edge_v: torch.Tensor,
     radius: float,
     speed: float,
@@ -82,8 +90,8 @@ def predicted_contact_count_lanes(
 
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
-        edge_c, edge_d, edge_valid: ``(E, 2)``, ``(E, 2)``, ``(E,)`` edges now, as for
-            :func:`contact_count_lanes` (typically only those of moving obstacles).
+        edges: the rows now, as for :func:`contact_count_lanes` (typically only those of
+            moving obstacles, discs included).
         edge_v: ``(E, 2)`` velocity of each edge's obstacle, m/s.
         radius: robot radius; speed: robot speed, m/s; horizon: seconds; spread: m/s.
     Returns:
@@ -94,7 +102,7 @@ def predicted_contact_count_lanes(
     qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
     qy = py[:, None, :] - edge_v[None, :, 1, None] * t
     clearance = radius + spread * t  # (P, 1, B)
-    pair, point_last = _contact_terms(qx, qy, edge_c, edge_d, edge_valid, clearance[1:], clearance[-1:])
+    pair, point_last = _contact_terms(qx, qy, edges, clearance[1:], clearance[-1:])
     soon = (t[:-1] < horizon).to(px.dtype)  # (S, 1, B) segments that start within the horizon
     return (pair * soon).sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
@@ -115,7 +123,7 @@ def _clip_to_horizon(px: torch.Tensor, py: torch.Tensor, speed: float, horizon: 
     return torch.where(late, hx, px), torch.where(late, hy, py), t.clamp_max(horizon)
 
 
-def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, segment_radius, last_radius):
+def _contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
     """Per (segment, edge) contact terms ``(S, E, B)`` and the last point's ``(1, E, B)``.
 
     Path points come as ``(P, 1, B)`` (one path for every edge) or
@@ -127,15 +135,16 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, segment_radius, last_radi
     start vertex against the segment (its end vertex is the next edge's
     start); the path's last point is tested on its own.  The clearances are
     numbers, or tensors ``(S, 1, B)`` and ``(1, 1, B)`` of one per segment and
-    for the last point.
+    for the last point; each row's ``reach`` is added to them.
     """
-    reach2 = (segment_radius + CONTACT_TOLERANCE) ** 2
-    cx, cy = edge_c[None, :, 0, None], edge_c[None, :, 1, None]  # (1, E, 1)
-    dy = edge_d[None, :, 1, None]  # (1, E, 1) exact, so neighbouring edges agree on a vertex's side of a ray
-    ex, ey = edge_d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
+    extra = edges.reach[None, :, None] + CONTACT_TOLERANCE  # (1, E, 1)
+    reach2 = (segment_radius + extra) ** 2  # (1, E, 1), or (S, E, B) with clearances per segment
+    cx, cy = edges.c[None, :, 0, None], edges.c[None, :, 1, None]  # (1, E, 1)
+    dy = edges.d[None, :, 1, None]  # (1, E, 1) exact, so neighbouring edges agree on a vertex's side of a ray
+    ex, ey = edges.d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
     ee = ex * ex + ey * ey
     # Kept as float: inductor vectorises a float buffer far better than a bool one.
-    valid = edge_valid.to(qx.dtype)[None, :, None]  # (1, E, 1)
+    valid = edges.valid.to(qx.dtype)[None, :, None]  # (1, E, 1)
 
     def near_edge(ox, oy, reach2):
         """Point o ``(K, 1|E, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
@@ -166,7 +175,7 @@ def _contact_terms(qx, qy, edge_c, edge_d, edge_valid, segment_radius, last_radi
     dot_c = ux * acx + uy * acy
     near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)
     pair = (proper | near_c).to(qx.dtype) * valid + point_a  # (S, E, B)
-    point_last, _ = near_edge(qx[-1:], qy[-1:], (last_radius + CONTACT_TOLERANCE) ** 2)  # (1, E, B)
+    point_last, _ = near_edge(qx[-1:], qy[-1:], (last_radius + extra) ** 2)  # (1, E, B)
     return pair, point_last
 
 
@@ -175,17 +184,16 @@ def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return points[..., 0].T.contiguous(), points[..., 1].T.contiguous()
 
 
-def contact_count(points: torch.Tensor, scene_tensors, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
-    """:func:`contact_count_lanes` for paths ``(B, P, 2)`` and a ``SceneTensors``.
+def contact_count(points: torch.Tensor, edges: Edges, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
+    """:func:`contact_count_lanes` for paths ``(B, P, 2)``.
 
     ``kernel`` may be a ``torch.compile`` of :func:`contact_count_lanes`.
     """
     px, py = to_lanes(points)
-    t = scene_tensors
-    return kernel(px, py, t.edge_c, t.edge_d, t.edge_valid, radius)
+    return kernel(px, py, edges, radius)
 
 
-def points_in_collision(points: torch.Tensor, scene_tensors, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
+def points_in_collision(points: torch.Tensor, edges: Edges, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
     """True for each point ``(K, 2)`` inside or within ``radius`` of an obstacle."""
     single = points[:, None, :].expand(-1, 2, -1)  # (K, 2, 2) zero-length paths
-    return contact_count(single, scene_tensors, radius, kernel) > 0
+    return contact_count(single, edges, radius, kernel) > 0

@@ -18,15 +18,13 @@ from typing import NamedTuple
 
 import torch
 
-from .geometry import contact_count_lanes, path_length_lanes, predicted_contact_count_lanes
+from .geometry import Edges, contact_count_lanes, path_length_lanes, predicted_contact_count_lanes
 
 
 class Prediction(NamedTuple):
-    """The moving obstacles' edges and velocities, and the settings of the prediction term."""
+    """The moving obstacles' rows and velocities, and the settings of the prediction term."""
 
-    edge_c: torch.Tensor  # (E, 2)
-    edge_d: torch.Tensor  # (E, 2)
-    edge_valid: torch.Tensor  # (E,) bool
+    edges: Edges  # E rows
     edge_v: torch.Tensor  # (E, 2) m/s
     # Numbers or () tensors (the planner passes tensors, so a compiled step takes new values as they are).
     speed: float | torch.Tensor  # robot speed along the path, m/s
@@ -40,9 +38,7 @@ class PathTensors(NamedTuple):
 
     start: torch.Tensor  # (2,)
     goal: torch.Tensor  # (2,)
-    edge_c: torch.Tensor  # (E, 2)
-    edge_d: torch.Tensor  # (E, 2)
-    edge_valid: torch.Tensor  # (E,) bool
+    edges: Edges  # E rows
     prediction: Prediction | None = None
 
 
@@ -63,7 +59,7 @@ def evaluate(
     """Fitness and contact count ``Q``, both ``(G, N)``, of every particle in ``x`` ``(D, G, N)``."""
     _, g, n = x.shape
     px, py = path_lanes(x, problem)
-    q = contact_count_lanes(px, py, problem.edge_c, problem.edge_d, problem.edge_valid, radius)  # (B,)
+    q = contact_count_lanes(px, py, problem.edges, radius)  # (B,)
     fitness = path_length_lanes(px, py) + alpha * q.pow(beta)
     if problem.prediction is not None:
         fitness = fitness + prediction_penalty(px, py, problem.prediction, beta, radius)
@@ -72,9 +68,7 @@ def evaluate(
 
 def predicted_contacts(px: torch.Tensor, py: torch.Tensor, p: Prediction, radius: float) -> torch.Tensor:
     """``Q_p`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
-    return predicted_contact_count_lanes(
-        px, py, p.edge_c, p.edge_d, p.edge_valid, p.edge_v, radius, p.speed, p.horizon, p.spread
-    )
+    return predicted_contact_count_lanes(px, py, p.edges, p.edge_v, radius, p.speed, p.horizon, p.spread)
 
 
 def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:

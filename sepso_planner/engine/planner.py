@@ -29,6 +29,7 @@ import numpy as np
 import torch
 
 from . import swarm
+from .compiling import compile_static
 from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
 from .hyperparams import HyperParams
@@ -88,9 +89,9 @@ class Planner:
             # functions; past dynamo's default of 8 it would silently run them uncompiled.
             torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, RECOMPILE_LIMIT)
         if config.compile and iteration is None:
-            step = torch.compile(step, dynamic=False, fullgraph=True)
-            self._kernel = torch.compile(contact_count_lanes, dynamic=False, fullgraph=True)
-        self._polish = torch.compile(polish, dynamic=False, fullgraph=True) if config.compile else polish
+            step = compile_static(step)
+            self._kernel = compile_static(contact_count_lanes)
+        self._polish = compile_static(polish) if config.compile else polish
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
@@ -135,7 +136,7 @@ class Planner:
         usable = np.isfinite(pts).all(1) & (pts[:, 0] >= b.xmin) & (pts[:, 0] <= b.xmax) & (pts[:, 1] >= b.ymin) & (pts[:, 1] <= b.ymax)
         tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype)
         as_t = torch.as_tensor(np.nan_to_num(pts), dtype=self.dtype, device=self.device)
-        hits = points_in_collision(as_t, tensors, scene.robot_radius).cpu().numpy()
+        hits = points_in_collision(as_t, tensors.edges, scene.robot_radius).cpu().numpy()
         return ~usable | hits
 
     def nearest_free(self, scene: Scene, point, tolerance: float, rings: int = 8, per_ring: int = 32) -> np.ndarray | None:
@@ -218,9 +219,7 @@ class Planner:
         self._capacity = capacity
         st = scene.to_tensors(capacity, self.device, self.dtype)
         as_t = lambda a: torch.as_tensor(np.nan_to_num(a), dtype=self.dtype, device=self.device)  # noqa: E731
-        return PathTensors(
-            as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid, self._prediction(scene, capacity)
-        )
+        return PathTensors(as_t(start), as_t(goal), st.edges, self._prediction(scene, capacity))
 
     def _prediction(self, scene: Scene, capacity: int) -> Prediction | None:
         """The moving obstacles and settings of the prediction term, or None when it is off."""
@@ -229,7 +228,7 @@ class Planner:
             return None
         mt = scene.to_tensors(capacity, self.device, self.dtype, moving_only=True)
         return Prediction(
-            mt.edge_c, mt.edge_d, mt.edge_valid, mt.edge_v,
+            mt.edges, mt.edge_v,
             speed=self._scalar("speed", cfg.robot_speed), horizon=self._scalar("horizon", cfg.prediction_horizon_s),
             weight=self._scalar("weight", cfg.prediction_weight), spread=self._scalar("spread", cfg.prediction_spread),
         )
@@ -241,7 +240,7 @@ class Planner:
             if not scene.bounds.contains(*p):
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
         points = torch.stack([problem.start, problem.goal])
-        hits = points_in_collision(points, problem, scene.robot_radius, self._kernel).tolist()
+        hits = points_in_collision(points, problem.edges, scene.robot_radius, self._kernel).tolist()
         if hits[0]:
             return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
         if hits[1]:
@@ -364,13 +363,11 @@ class Planner:
         best is the lowest length plus prediction penalty.
         """
         raw = self._full_path(candidates, problem)  # (C, P, 2)
-        done = self._polish(
-            raw, problem.edge_c, problem.edge_d, problem.edge_valid, radius, self.config.refine_rounds,
-        )
+        done = self._polish(raw, problem.edges, radius, self.config.refine_rounds)
         paths, counts, scores = done.paths, done.counts, done.lengths  # (C, P, 2), (C,), (C,)
         if problem.prediction is not None:
             c = raw.shape[0]
-            paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem, radius, self._kernel)])
+            paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem.edges, radius, self._kernel)])
             px, py = to_lanes(paths)  # (P, 2C): the polished, then the raw
             scores = torch.cat([scores, path_length_lanes(px[:, c:], py[:, c:])])
             scores = scores + prediction_penalty(px, py, problem.prediction, self._scalar("beta", self.config.beta), radius)

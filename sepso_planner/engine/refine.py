@@ -31,7 +31,7 @@ from typing import NamedTuple
 
 import torch
 
-from .geometry import contact_count_lanes, path_length_lanes
+from .geometry import Edges, contact_count_lanes, path_length_lanes
 
 # Clearance (metres) kept by every shortcut and move on top of the robot radius.
 POLISH_MARGIN = 1e-4
@@ -49,7 +49,7 @@ def _count(paths: torch.Tensor, edges, radius: float, kernel) -> torch.Tensor:
     """Contact counts ``(...,)`` of paths ``(..., Q, 2)``."""
     flat = paths.reshape(-1, paths.shape[-2], 2)  # (B, Q, 2)
     px, py = flat[..., 0].T.contiguous(), flat[..., 1].T.contiguous()  # (Q, B)
-    return kernel(px, py, *edges, radius).view(paths.shape[:-2])
+    return kernel(px, py, edges, radius).view(paths.shape[:-2])
 
 
 def shortcut(paths: torch.Tensor, edges, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
@@ -107,7 +107,7 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
         ends = prev[..., axis].reshape(1, c * m).expand(s, -1), nxt[..., axis].reshape(1, c * m).expand(s, -1)
         return torch.stack([ends[0], moved[..., axis].reshape(s, c * m), ends[1]]).reshape(3, s * c * m)
 
-    free = (kernel(lanes(0), lanes(1), *edges, radius) == 0).view(s, c, m)  # (S, C, M)
+    free = (kernel(lanes(0), lanes(1), edges, radius) == 0).view(s, c, m)  # (S, C, M)
     step = torch.where(free, steps[:, None, None], torch.zeros_like(steps[:, None, None])).amax(0)  # (C, M)
     out = paths.clone()
     out[:, first : p - 1 : 2] = mid + step[..., None] * pull
@@ -123,22 +123,13 @@ def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int =
     return paths
 
 
-def polish(
-    paths: torch.Tensor,
-    edge_c: torch.Tensor,
-    edge_d: torch.Tensor,
-    edge_valid: torch.Tensor,
-    radius: float,
-    rounds: int,
-    kernel=contact_count_lanes,
-) -> Polished:
+def polish(paths: torch.Tensor, edges: Edges, radius: float, rounds: int, kernel=contact_count_lanes) -> Polished:
     """Shortcut then tighten candidates ``(C, P, 2)``; their exact counts at ``radius`` and lengths.
 
     A candidate's polished path is free wherever its own segments were, so a
     free candidate stays free; the returned counts are the exact check of
     what is returned, never of an earlier stage.
     """
-    edges = (edge_c, edge_d, edge_valid)
     safe = radius + POLISH_MARGIN
     out = tighten(shortcut(paths, edges, safe, kernel), edges, safe, rounds, kernel=kernel)
     counts = _count(out[:, None], edges, radius, kernel)[:, 0]  # (C,)

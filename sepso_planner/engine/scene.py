@@ -1,8 +1,9 @@
-"""The planning scene: polygon obstacles, map bounds and robot radius.
+"""The planning scene: polygon and disc obstacles, map bounds and robot radius.
 
 A ``Scene`` is built from plain Python data, validated once, and turned into
 padded tensors (``SceneTensors``) whose shapes depend only on a capacity, so a
 compiled planner never recompiles while the obstacle set changes within it.
+The capacity counts rows: one per polygon edge and one per disc.
 """
 
 from __future__ import annotations
@@ -15,6 +16,8 @@ from typing import Iterable, Mapping, Sequence
 
 import numpy as np
 import torch
+
+from .geometry import Edges
 
 MAX_VERTICES = 256
 MAX_OBSTACLES = 4096
@@ -80,6 +83,51 @@ class Obstacle:
             velocity=data.get("velocity", (0.0, 0.0)),
             static=bool(data.get("static", False)),
         )
+
+
+@dataclass(frozen=True)
+class Disc:
+    """A disc obstacle (a person or a robot, as trackers report them): centre and radius in m, velocity in m/s."""
+
+    id: str
+    center: tuple[float, float]
+    radius: float
+    velocity: tuple[float, float] = (0.0, 0.0)
+    static: bool = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "id", str(self.id))
+        object.__setattr__(self, "center", tuple(float(c) for c in self.center))
+        object.__setattr__(self, "radius", float(self.radius))
+        object.__setattr__(self, "velocity", tuple(float(v) for v in self.velocity))
+        _validate_disc(self)
+
+    @classmethod
+    def from_dict(cls, data: Mapping) -> "Disc":
+        """Build from ``{"id", "center", "radius", "velocity"?, "static"?}``."""
+        return cls(data["id"], data["center"], data["radius"], data.get("velocity", (0.0, 0.0)),
+                   bool(data.get("static", False)))
+
+    def moved(self, dt: float) -> "Disc":
+        """This disc ``dt`` seconds on at its velocity."""
+        (x, y), (vx, vy) = self.center, self.velocity
+        return Disc(self.id, (x + vx * dt, y + vy * dt), self.radius, self.velocity, self.static)
+
+
+def _validate_disc(disc: Disc) -> None:
+    """Raise ``ValueError`` naming the disc and the reason it is unusable."""
+    where = f"disc {disc.id!r}"
+    if len(disc.center) != 2 or len(disc.velocity) != 2:
+        raise ValueError(f"{where}: center and velocity must be (x, y) pairs")
+    values = (*disc.center, *disc.velocity, disc.radius)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError(f"{where}: non-finite center, radius or velocity")
+    if max(abs(v) for v in values) > MAX_COORDINATE:
+        raise ValueError(f"{where}: center, radius or velocity beyond {MAX_COORDINATE}")
+    if not disc.radius > 0:
+        raise ValueError(f"{where}: radius must be > 0, got {disc.radius}")
+    if disc.static and disc.velocity != (0.0, 0.0):
+        raise ValueError(f"{where}: a static disc must have velocity (0, 0)")
 
 
 def merge_twin_vertices(polygon: tuple[tuple[float, float], ...]) -> tuple[tuple[float, float], ...]:
@@ -193,38 +241,40 @@ def _validate_obstacle(obs: Obstacle) -> None:
 
 @dataclass(frozen=True)
 class SceneTensors:
-    """Obstacle edges as padded tensors on one device.
+    """Obstacle rows as padded tensors on one device.
 
-    ``edge_c``/``edge_d`` are ``(E, 2)`` edge ends of counter-clockwise
-    polygons; rows past the real edges are zero-length and ``edge_valid`` is
-    False there.  ``E`` is the capacity, fixed per planner.  ``edge_v`` is
-    the velocity of each edge's obstacle (zero on padding).
+    ``edges`` holds the edges of counter-clockwise polygons, then one
+    zero-length row per disc (its centre, ``reach`` its radius); rows past
+    the real ones are zero-length and not ``valid``.  ``E`` is the capacity,
+    fixed per planner.  ``edge_v`` is the velocity of each row's obstacle
+    (zero on padding).
     """
 
-    edge_c: torch.Tensor  # (E, 2)
-    edge_d: torch.Tensor  # (E, 2)
-    edge_valid: torch.Tensor  # (E,) bool
-    num_edges: int
+    edges: Edges  # E rows
+    num_edges: int  # real rows
     edge_v: torch.Tensor  # (E, 2) m/s
 
 
 @dataclass(frozen=True)
 class Scene:
-    """Obstacles, bounds and robot radius for one planning call (metres)."""
+    """Polygon and disc obstacles, bounds and robot radius for one planning call (metres)."""
 
     obstacles: tuple[Obstacle, ...]
     bounds: Bounds
     robot_radius: float = 0.0
+    discs: tuple[Disc, ...] = ()
     _ids: frozenset = field(default=frozenset(), init=False, repr=False, compare=False)
 
     def __post_init__(self):
         obstacles = tuple(o if isinstance(o, Obstacle) else Obstacle.from_dict(o) for o in self.obstacles)
         object.__setattr__(self, "obstacles", obstacles)
+        discs = tuple(d if isinstance(d, Disc) else Disc.from_dict(d) for d in self.discs)
+        object.__setattr__(self, "discs", discs)
         if not isinstance(self.bounds, Bounds):
             object.__setattr__(self, "bounds", Bounds(*self.bounds))
-        if len(obstacles) > MAX_OBSTACLES:
-            raise ValueError(f"scene: {len(obstacles)} obstacles, at most {MAX_OBSTACLES} are allowed")
-        ids = [o.id for o in obstacles]
+        if len(obstacles) + len(discs) > MAX_OBSTACLES:
+            raise ValueError(f"scene: {len(obstacles) + len(discs)} obstacles, at most {MAX_OBSTACLES} are allowed")
+        ids = [o.id for o in obstacles] + [d.id for d in discs]
         if len(set(ids)) != len(ids):
             dup = sorted({i for i in ids if ids.count(i) > 1})
             raise ValueError(f"scene: duplicate obstacle ids {dup}")
@@ -235,11 +285,14 @@ class Scene:
 
     @property
     def num_edges(self) -> int:
-        return sum(len(o.polygon) for o in self.obstacles)
+        """Rows the scene needs: one per polygon edge, one per disc."""
+        return sum(len(o.polygon) for o in self.obstacles) + len(self.discs)
 
-    def edges(self, moving_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Edges ``(E, 2)`` start, end and obstacle velocity, each polygon counter-clockwise.
+    def edges(self, moving_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Rows start ``(E, 2)``, end ``(E, 2)``, obstacle velocity ``(E, 2)`` and reach ``(E,)``.
 
+        Polygon edges come first, each polygon counter-clockwise, reach 0;
+        then one zero-length row per disc at its centre, reach its radius.
         ``moving_only`` keeps the obstacles with a non-zero velocity.
         """
         starts, ends, velocities = [], [], []
@@ -252,24 +305,28 @@ class Scene:
             starts.append(poly)
             ends.append(np.concatenate([poly[1:], poly[:1]]))
             velocities.append(np.broadcast_to(obs.velocity, poly.shape))
-        if not starts:
-            return np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2))
-        return np.concatenate(starts), np.concatenate(ends), np.concatenate(velocities)
+        discs = [d for d in self.discs if not (moving_only and d.velocity == (0.0, 0.0))]
+        centres = np.array([d.center for d in discs], dtype=np.float64).reshape(-1, 2)  # (K, 2)
+        reach = np.concatenate([np.zeros(sum(len(s) for s in starts)), [d.radius for d in discs]])  # (E,)
+        starts.append(centres)
+        ends.append(centres)
+        velocities.append(np.array([d.velocity for d in discs], dtype=np.float64).reshape(-1, 2))
+        return np.concatenate(starts), np.concatenate(ends), np.concatenate(velocities), reach
 
     def to_tensors(
         self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False
     ) -> SceneTensors:
-        """Pad the edges (of the moving obstacles only, if ``moving_only``) to ``capacity`` rows on ``device``."""
-        starts, ends, velocities = self.edges(moving_only)
+        """Pad the rows (of the moving obstacles only, if ``moving_only``) to ``capacity`` on ``device``."""
+        starts, ends, velocities, reach = self.edges(moving_only)
         e = len(starts)
         if e > capacity:
             raise ValueError(f"scene: {e} obstacle edges exceed the planner's capacity {capacity}")
-        c, d, v = np.zeros((capacity, 2)), np.zeros((capacity, 2)), np.zeros((capacity, 2))
-        c[:e], d[:e], v[:e] = starts, ends, velocities
+        c, d, v, r = np.zeros((capacity, 2)), np.zeros((capacity, 2)), np.zeros((capacity, 2)), np.zeros(capacity)
+        c[:e], d[:e], v[:e], r[:e] = starts, ends, velocities, reach
         c[e:] = d[e:] = (self.bounds.xmin, self.bounds.ymin)
         valid = np.arange(capacity) < e
         as_t = lambda a: torch.as_tensor(a, dtype=dtype, device=device)  # noqa: E731
-        return SceneTensors(as_t(c), as_t(d), torch.as_tensor(valid, device=device), e, as_t(v))
+        return SceneTensors(Edges(as_t(c), as_t(d), torch.as_tensor(valid, device=device), as_t(r)), e, as_t(v))
 
     def moved(self, dt: float) -> "Scene":
         """The scene after every obstacle moved ``dt`` seconds at its velocity."""
@@ -278,7 +335,7 @@ class Scene:
                      o.velocity, o.static)
             for o in self.obstacles
         )
-        return Scene(obstacles, self.bounds, self.robot_radius)
+        return Scene(obstacles, self.bounds, self.robot_radius, tuple(d.moved(dt) for d in self.discs))
 
 
 def edge_capacity_for(num_edges: int, minimum: int = 16) -> int:
@@ -289,6 +346,8 @@ def edge_capacity_for(num_edges: int, minimum: int = 16) -> int:
     return cap
 
 
-def scene_from_dicts(obstacles: Iterable[Mapping], bounds: Sequence[float], robot_radius: float = 0.0) -> Scene:
+def scene_from_dicts(obstacles: Iterable[Mapping], bounds: Sequence[float], robot_radius: float = 0.0,
+                     discs: Iterable[Mapping] = ()) -> Scene:
     """Convenience constructor from plain dictionaries and ``(xmin, ymin, xmax, ymax)``."""
-    return Scene(tuple(Obstacle.from_dict(o) for o in obstacles), Bounds(*bounds), robot_radius)
+    return Scene(tuple(Obstacle.from_dict(o) for o in obstacles), Bounds(*bounds), robot_radius,
+                 tuple(Disc.from_dict(d) for d in discs))

@@ -33,6 +33,7 @@ import numpy as np
 import torch
 
 from sepso_planner.engine import swarm
+from sepso_planner.engine.compiling import compile_static
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.refine import polish
 
@@ -69,8 +70,8 @@ def planning_iteration(state, free_x, free_f, params, w, r, problem, members):
     return state, free_x, free_f
 
 
-compiled_planning_iteration = torch.compile(planning_iteration, dynamic=False, fullgraph=True)
-compiled_polish = torch.compile(polish, dynamic=False, fullgraph=True)
+compiled_planning_iteration = compile_static(planning_iteration)
+compiled_polish = compile_static(polish)
 
 
 def straight_prior(problem: PathProblem, waypoints: int, members: int) -> torch.Tensor:
@@ -161,7 +162,7 @@ def _answers(problem, config, free_x, free_f, gbest_x, state, batch, iterations,
         candidates = torch.cat([free_x.T[:, None], groups], dim=1)[:, :count]  # (B, C, D)
         t = problem.tensors
         done = (compiled_polish if compile else polish)(
-            _full_paths(candidates.reshape(b * count, -1), problem), t.edge_c, t.edge_d, t.edge_valid,
+            _full_paths(candidates.reshape(b * count, -1), problem), t.edges,
             problem.radius, config.refine_rounds,
         )
         lengths = torch.where(done.counts == 0, done.lengths, torch.full_like(done.lengths, math.inf)).view(b, count)

@@ -118,7 +118,7 @@ def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity:
     """The path problem the planner solves for one frame (same search box, penalty and edge padding)."""
     st = scene.to_tensors(capacity, device, dtype)
     as_t = lambda p: torch.as_tensor(p, dtype=dtype, device=device)  # noqa: E731
-    tensors = PathTensors(as_t(start), as_t(goal), st.edge_c, st.edge_d, st.edge_valid)
+    tensors = PathTensors(as_t(start), as_t(goal), st.edges)
     w, b = config.waypoints, scene.bounds
     lower = as_t([b.xmin] * w + [b.ymin] * w)
     upper = as_t([b.xmax] * w + [b.ymax] * w)
