@@ -6,6 +6,7 @@ sim:
     rate_hz: 10.0             # frames per wall-clock second
     time_scale: 1.0           # scene seconds per wall second; the paper's 1 s per frame at 10 Hz is 10.0
     seed: 0
+    random_discs: 0           # walkers (0.25 m discs) in 'random' scenarios
     frame_id: map
     lockstep: false           # advance only after the plan for the current frame arrives
     lockstep_timeout_s: 5.0   # 0 = wait forever

@@ -16,11 +16,14 @@ from dataclasses import dataclass, replace
 
 from sepso_planner.engine import scene
 
-from .convert import to_engine_obstacle
-from .types import NANOSECONDS_PER_SECOND, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp, TooManyEdges
+from .convert import to_engine_disc, to_engine_obstacle
+from .types import (
+    NANOSECONDS_PER_SECOND, DiscMsg, Header, ObstacleArray, ObstacleMessageError, ObstacleMsg, Stamp, TooManyEdges,
+)
 
 SCHEMA_NAME = "sepso_msgs_json/ObstacleArray"
-VERSION = 1
+VERSION = 2  # what encode writes
+VERSIONS = (1, 2)  # what decode reads: 1 has polygons only, 2 adds discs
 
 MAX_DOCUMENT_BYTES = 1 << 20  # 1 MiB of UTF-8: a few thousand obstacles, far below DDS limits
 MAX_OBSTACLES = scene.MAX_OBSTACLES
@@ -32,10 +35,11 @@ MAX_SEC = 2**31 - 1  # builtin_interfaces/Time.sec is an int32
 NAME_CHARACTERS = "letters, digits and _ . : / -"
 _NOT_A_NAME_CHARACTER = re.compile(r"[^A-Za-z0-9_.:/-]")  # the schema's pattern too
 
-ROOT_FIELDS = ("schema", "version", "header", "obstacles")
+ROOT_FIELDS = {1: ("schema", "version", "header", "obstacles"), 2: ("schema", "version", "header", "obstacles", "discs")}
 HEADER_FIELDS = ("stamp", "frame_id")
 STAMP_FIELDS = ("sec", "nanosec")
 OBSTACLE_FIELDS = ("id", "polygon", "velocity", "static")
+DISC_FIELDS = ("id", "center", "radius", "velocity", "static")
 
 _short = reprlib.repr  # bounded, for values quoted in messages
 _COMPACT = (",", ":")
@@ -44,24 +48,29 @@ _COMPACT = (",", ":")
 def decode(text: str | bytes, expected_frame: str | None = None, max_edges: int | None = None) -> ObstacleArray:
     """The obstacle array in ``text``; with ``expected_frame``, its frame must be that one.
 
-    With ``max_edges``, a document whose polygons have more vertices in all
-    raises ``TooManyEdges`` once its header is checked, before its polygons
-    are: refusing a heavy document costs a count, not thousands of checks.
+    Version 1 and 2 documents are read; a version 1 document has no discs.
+    With ``max_edges``, a document whose polygons have more vertices (plus
+    one per disc) in all raises ``TooManyEdges`` once its header is checked,
+    before its obstacles are: refusing a heavy document costs a count, not
+    thousands of checks.
     """
-    doc = _fields(_identified(_load(text)), "", ROOT_FIELDS)
+    doc = _identified(_load(text))
+    _fields(doc, "", ROOT_FIELDS[doc["version"]])
     header = _read_header(doc["header"])
     if expected_frame is not None and header.frame_id != expected_frame:
         raise ObstacleMessageError("header.frame_id", f"frame {header.frame_id!r} is not the expected {expected_frame!r}")
-    if max_edges is not None and (edges := _edge_count(doc["obstacles"])) > max_edges:
+    discs = doc.get("discs", [])
+    if max_edges is not None and (edges := _edge_count(doc["obstacles"], discs)) > max_edges:
         raise TooManyEdges(header, edges, max_edges)
-    return ObstacleArray(header, _read_obstacles(doc["obstacles"]))
+    obstacles = _read_obstacles(doc["obstacles"])
+    return ObstacleArray(header, obstacles, _read_discs(discs, {o.id: f"obstacles[{i}]" for i, o in enumerate(obstacles)}))
 
 
-def _edge_count(obstacles) -> int:
-    """Vertices of every polygon-shaped item (a polygon has as many edges as vertices); 0 for what is not."""
-    if not isinstance(obstacles, list):
-        return 0
-    return sum(len(o["polygon"]) for o in obstacles if isinstance(o, dict) and isinstance(o.get("polygon"), list))
+def _edge_count(obstacles, discs) -> int:
+    """Vertices of every polygon-shaped item (a polygon has as many edges as vertices), plus one per disc."""
+    polygons = obstacles if isinstance(obstacles, list) else []
+    rows = sum(len(o["polygon"]) for o in polygons if isinstance(o, dict) and isinstance(o.get("polygon"), list))
+    return rows + (len(discs) if isinstance(discs, list) else 0)
 
 
 def decode_header(text: str | bytes) -> Header:
@@ -81,18 +90,20 @@ class PreparedObstacles:
     """Obstacles checked and serialised once, waiting for the header that stamps them."""
 
     obstacles: tuple[ObstacleMsg, ...]
-    json: str  # the document's "obstacles" array
+    discs: tuple[DiscMsg, ...]
+    json: str  # the document's "obstacles" and "discs" members
 
 
-def prepare(obstacles: tuple[ObstacleMsg, ...]) -> PreparedObstacles:
-    """Check ``obstacles`` as ``decode`` would and serialise them; raises ``ObstacleMessageError``.
+def prepare(obstacles: tuple[ObstacleMsg, ...], discs: tuple[DiscMsg, ...] = ()) -> PreparedObstacles:
+    """Check ``obstacles`` and ``discs`` as ``decode`` would and serialise them; raises ``ObstacleMessageError``.
 
     A publisher can do this before it takes the stamp, so the stamp marks the
     moment the message goes out rather than the start of the checks.
     """
-    items = [_obstacle_document(o) for o in obstacles]
-    _read_obstacles(items)
-    return PreparedObstacles(tuple(obstacles), json.dumps(items, allow_nan=False, separators=_COMPACT))
+    items, disc_items = [_obstacle_document(o) for o in obstacles], [_disc_document(d) for d in discs]
+    _read_discs(disc_items, {o.id: f"obstacles[{i}]" for i, o in enumerate(_read_obstacles(items))})
+    members = f'"obstacles":{_dumps(items)},"discs":{_dumps(disc_items)}'
+    return PreparedObstacles(tuple(obstacles), tuple(discs), members)
 
 
 def encode_prepared(header: Header, prepared: PreparedObstacles) -> str:
@@ -100,14 +111,14 @@ def encode_prepared(header: Header, prepared: PreparedObstacles) -> str:
     header_doc = _header_document(header)
     _read_header(header_doc)
     text = (f'{{"schema":{json.dumps(SCHEMA_NAME)},"version":{VERSION},'
-            f'"header":{json.dumps(header_doc, separators=_COMPACT)},"obstacles":{prepared.json}}}')
+            f'"header":{_dumps(header_doc)},{prepared.json}}}')
     _check_size(len(text))
     return text
 
 
 def encode(array: ObstacleArray) -> str:
-    """Compact ASCII JSON of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
-    return encode_prepared(array.header, prepare(array.obstacles))
+    """Compact ASCII JSON (version ``VERSION``) of ``array``; raises ``ObstacleMessageError`` if ``decode`` would refuse it."""
+    return encode_prepared(array.header, prepare(array.obstacles, array.discs))
 
 
 def check_frame_id(frame_id) -> str:
@@ -121,6 +132,14 @@ def _header_document(header: Header) -> dict:
 
 def _obstacle_document(o: ObstacleMsg) -> dict:
     return {"id": o.id, "polygon": [list(p) for p in o.polygon], "velocity": list(o.velocity), "static": o.static}
+
+
+def _disc_document(d: DiscMsg) -> dict:
+    return {"id": d.id, "center": list(d.center), "radius": d.radius, "velocity": list(d.velocity), "static": d.static}
+
+
+def _dumps(value) -> str:
+    return json.dumps(value, allow_nan=False, separators=_COMPACT)
 
 
 # --- text to JSON data -------------------------------------------------------
@@ -186,8 +205,9 @@ def _check_identity(doc: dict) -> None:
         raise ObstacleMessageError("schema", f"expected {SCHEMA_NAME!r}, got {_short(doc['schema'])}")
     version = doc["version"]
     _check_number(version, "version", "an integer")
-    if version != VERSION:
-        raise ObstacleMessageError("version", f"unsupported version {_short(version)}; this decoder reads {VERSION}")
+    if version not in VERSIONS:
+        readable = " and ".join(map(str, VERSIONS))
+        raise ObstacleMessageError("version", f"unsupported version {_short(version)}; this decoder reads {readable}")
 
 
 def _read_header(value) -> Header:
@@ -211,6 +231,39 @@ def _read_obstacles(value) -> tuple[ObstacleMsg, ...]:
         first_index[obstacle.id] = i
         obstacles.append(obstacle)
     return tuple(obstacles)
+
+
+def _read_discs(value, taken: dict[str, str]) -> tuple[DiscMsg, ...]:
+    """The discs of ``value``; ``taken`` maps the ids already used (the polygons') to where they are."""
+    _check_list(value, "discs", 0, MAX_OBSTACLES - len(taken), "discs")
+    taken = dict(taken)
+    discs = []
+    for i, item in enumerate(value):
+        field = f"discs[{i}]"
+        disc = _read_disc(item, field)
+        if disc.id in taken:
+            raise ObstacleMessageError(f"{field}.id", f"duplicate id {disc.id!r} (first at {taken[disc.id]})")
+        taken[disc.id] = field
+        discs.append(disc)
+    return tuple(discs)
+
+
+def _read_disc(value, field: str) -> DiscMsg:
+    _fields(value, field, DISC_FIELDS)
+    radius = value["radius"]
+    _check_number(radius, f"{field}.radius", "a number")
+    if not 0 < radius <= MAX_COORDINATE:
+        raise ObstacleMessageError(f"{field}.radius", f"{_short(radius)} is outside (0, {MAX_COORDINATE:g}]")
+    disc = DiscMsg(
+        id=_name(value["id"], f"{field}.id"),
+        center=_vector(value["center"], f"{field}.center"),
+        radius=float(radius),
+        velocity=_vector(value["velocity"], f"{field}.velocity"),
+        static=_boolean(value["static"], f"{field}.static"),
+    )
+    if disc.static and disc.velocity != (0.0, 0.0):
+        raise ObstacleMessageError(f"{field}.velocity", "a static disc must have velocity [0, 0]")
+    return replace(disc, engine=to_engine_disc(disc, field))
 
 
 def _read_obstacle(value, field: str) -> ObstacleMsg:

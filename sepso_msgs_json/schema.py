@@ -10,11 +10,11 @@ from pathlib import Path
 
 from sepso_planner.engine.shipped import shipped_file
 
-from .codec import VERSION
-
-SCHEMA_FILE = f"obstacle_array.v{VERSION}.schema.json"
+from .codec import VERSION, VERSIONS
 
 
-def schema_path() -> Path:
-    """Path of ``config/schema/obstacle_array.v1.schema.json`` (source tree first, then the install)."""
-    return shipped_file("schema", SCHEMA_FILE, what="message schema")
+def schema_path(version: int = VERSION) -> Path:
+    """Path of ``config/schema/obstacle_array.v<version>.schema.json`` (source tree first, then the install)."""
+    if version not in VERSIONS:
+        raise ValueError(f"no schema for version {version!r}; versions are {VERSIONS}")
+    return shipped_file("schema", f"obstacle_array.v{version}.schema.json", what="message schema")

@@ -67,19 +67,35 @@ class ObstacleMsg:
 
 
 @dataclass(frozen=True)
+class DiscMsg:
+    """A disc (a person, as trackers report them): ``center`` and ``radius`` in metres, moving at ``velocity`` (m/s).
+
+    ``engine`` is the engine disc ``decode`` checked it as.
+    """
+
+    id: str
+    center: tuple[float, float]
+    radius: float
+    velocity: tuple[float, float]
+    static: bool
+    engine: object = field(default=None, compare=False, repr=False)  # sepso_planner.engine.scene.Disc | None
+
+
+@dataclass(frozen=True)
 class ObstacleArray:
-    """Every obstacle known at ``header.stamp``."""
+    """Every obstacle known at ``header.stamp``: polygons, and (from version 2) discs."""
 
     header: Header
     obstacles: tuple[ObstacleMsg, ...]
+    discs: tuple[DiscMsg, ...] = ()
 
 
 class TooManyEdges(ObstacleMessageError):
-    """A document with more polygon edges than the receiver plans with, refused before its polygons are checked.
+    """A document with more edge rows (polygon edges, one per disc) than the receiver plans with, refused unchecked.
 
     ``header`` is the document's (checked) header, so the refusal can name the frame.
     """
 
     def __init__(self, header: "Header", edges: int, limit: int):
         self.header, self.edges, self.limit = header, edges, limit
-        super().__init__("obstacles", f"{edges} polygon edges, more than max_edges {limit}")
+        super().__init__("obstacles", f"{edges} edges (polygon edges and discs), more than max_edges {limit}")

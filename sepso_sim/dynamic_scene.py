@@ -2,8 +2,8 @@
 
 Motion rules (the paper's, Fig. PP): every frame each moving obstacle
 translates by ``velocity·dt``; a velocity component flips when any vertex has
-left the obstacle limits on that axis.  With ``velocity_change_rate`` > 0
-each moving obstacle also draws, at that mean rate per second, a new random
+left the obstacle limits on that axis (a disc's rim, for a disc).  With
+``velocity_change_rate`` > 0 each moving obstacle and disc also draws, at that mean rate per second, a new random
 velocity (uniform direction, speed up to the scenario's fastest obstacle):
 the "random velocity changes" motion mode, seeded.  Start and goal move by
 ``velocity·dt``; a coordinate that leaves the search bounds is clamped back to
@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sepso_planner.engine.scene import Bounds, Obstacle, Scene
+from sepso_planner.engine.scene import Bounds, Disc, Obstacle, Scene
 
 from .scenario import Scenario
 
@@ -47,7 +47,13 @@ class DynamicScene:
         self._static = np.array([o.static for o in scenario.obstacles], dtype=bool)
         self._polygons = [np.array(o.polygon, dtype=np.float64) for o in scenario.obstacles]
         self._velocity = np.array([o.velocity for o in scenario.obstacles], dtype=np.float64).reshape(-1, 2)
-        self._max_speed = float(np.linalg.norm(self._velocity, axis=1).max(initial=0.0))
+        discs = scenario.discs
+        self._disc_centre = np.array([d.center for d in discs], dtype=np.float64).reshape(-1, 2)  # (K, 2)
+        self._disc_radius = np.array([d.radius for d in discs], dtype=np.float64)  # (K,)
+        self._disc_velocity = np.array([d.velocity for d in discs], dtype=np.float64).reshape(-1, 2)  # (K, 2)
+        self._disc_static = np.array([d.static for d in discs], dtype=bool)
+        speeds = np.linalg.norm(np.concatenate([self._velocity, self._disc_velocity]), axis=1)
+        self._max_speed = float(speeds.max(initial=0.0))
         self.start = _Point(np.array(scenario.start.position), np.array(scenario.start.velocity))
         self.goal = _Point(np.array(scenario.goal.position), np.array(scenario.goal.velocity))
 
@@ -65,18 +71,27 @@ class DynamicScene:
             poly += self._velocity[i] * dt
             left = ((poly < lo) | (poly > hi)).any(axis=0)  # (2,) per axis
             self._velocity[i, left] *= -1
+        self._step_discs(dt, lo, hi)
         for point in (self.start, self.goal):
             _slide(point, dt, self.scenario.search_bounds)
         self.time += dt
         self.frame += 1
 
+    def _step_discs(self, dt: float, lo: np.ndarray, hi: np.ndarray) -> None:
+        """Move every moving disc; a velocity component flips when its rim has left the limits on that axis."""
+        moving = ~self._disc_static[:, None]  # (K, 1)
+        self._disc_centre += np.where(moving, self._disc_velocity * dt, 0.0)
+        r = self._disc_radius[:, None]
+        left = ((self._disc_centre - r < lo) | (self._disc_centre + r > hi)) & moving  # (K, 2)
+        self._disc_velocity[left] *= -1
+
     def _change_velocities(self, dt: float) -> None:
-        """Give each moving obstacle, with probability ``1 - exp(-rate·dt)``, a new random velocity."""
-        moving = ~self._static  # (O,)
-        change = moving & (self._rng.random(len(moving)) < -np.expm1(-self.velocity_change_rate * dt))
-        angle = self._rng.uniform(0.0, 2.0 * np.pi, change.sum())
-        speed = self._rng.uniform(0.0, self._max_speed, change.sum())
-        self._velocity[change] = np.stack([np.cos(angle), np.sin(angle)], axis=1) * speed[:, None]
+        """Give each moving obstacle (then each moving disc), with probability ``1 - exp(-rate·dt)``, a new random velocity."""
+        for static, velocity in ((self._static, self._velocity), (self._disc_static, self._disc_velocity)):
+            change = ~static & (self._rng.random(len(static)) < -np.expm1(-self.velocity_change_rate * dt))
+            angle = self._rng.uniform(0.0, 2.0 * np.pi, change.sum())
+            speed = self._rng.uniform(0.0, self._max_speed, change.sum())
+            velocity[change] = np.stack([np.cos(angle), np.sin(angle)], axis=1) * speed[:, None]
 
     def obstacles(self) -> tuple[Obstacle, ...]:
         """The obstacles at the current time."""
@@ -95,9 +110,20 @@ class DynamicScene:
             for oid, poly, vel, st in zip(self._ids, self._polygons, self._velocity, self._static)
         )
 
+    def discs(self) -> tuple[Disc, ...]:
+        """The discs at the current time."""
+        return tuple(Disc(*state) for state in self.disc_states())
+
+    def disc_states(self) -> tuple[tuple[str, tuple[float, float], float, tuple[float, float], bool], ...]:
+        """The discs at the current time as plain ``(id, center, radius, velocity, static)`` values."""
+        return tuple(
+            (d.id, tuple(c.tolist()), d.radius, tuple(v.tolist()), d.static)
+            for d, c, v in zip(self.scenario.discs, self._disc_centre, self._disc_velocity)
+        )
+
     def planning_scene(self, robot_radius: float = 0.0) -> Scene:
-        """The current obstacles as an engine ``Scene`` in the search bounds."""
-        return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius)
+        """The current obstacles and discs as an engine ``Scene`` in the search bounds."""
+        return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius, self.discs())
 
     def start_goal(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return tuple(self.start.p), tuple(self.goal.p)

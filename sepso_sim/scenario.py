@@ -15,15 +15,16 @@ from typing import Mapping
 
 import yaml
 
-from sepso_planner.engine.scene import Bounds, Obstacle
+from sepso_planner.engine.scene import Bounds, Disc, Obstacle
 from sepso_planner.engine.shipped import SOURCE_CONFIG, shipped_file
 
 SCENARIO_DIR = SOURCE_CONFIG / "scenarios"
 
-SCENARIO_FIELDS = ("name", "frame_dt", "map", "search_bounds", "obstacle_limits", "start", "goal", "obstacles")
+SCENARIO_FIELDS = ("name", "frame_dt", "map", "search_bounds", "obstacle_limits", "start", "goal", "obstacles", "discs")
 BOUNDS_FIELDS = ("xmin", "ymin", "xmax", "ymax")
 POINT_FIELDS = ("position", "velocity")
 OBSTACLE_FIELDS = ("id", "static", "velocity", "polygon")
+DISC_FIELDS = ("id", "static", "velocity", "center", "radius")
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,7 @@ class Scenario:
     goal: MovingPoint
     obstacles: tuple[Obstacle, ...]
     frame_dt: float = 1.0  # seconds of motion per paper frame
+    discs: tuple[Disc, ...] = ()  # people and other round things; they bounce off obstacle_limits too
 
 
 def _check_fields(data: Mapping, allowed: tuple[str, ...], where: str) -> None:
@@ -115,6 +117,24 @@ def _obstacle(data, where: str) -> Obstacle:
         raise ValueError(f"{where}: {exc}") from exc
 
 
+def _disc(data, where: str) -> Disc:
+    if not isinstance(data, Mapping):
+        raise ValueError(f"{where}: expected a mapping with id, center and radius")
+    for key in ("id", "center", "radius"):
+        if key not in data:
+            raise ValueError(f"{where}: missing {key}")
+    _check_fields(data, DISC_FIELDS, where)
+    static = data.get("static", False)
+    if not isinstance(static, bool):
+        raise ValueError(f"{where}.static: expected true or false, got {static!r}")
+    velocity = (0.0, 0.0) if static else _pair(data.get("velocity", [0, 0]), f"{where}.velocity")
+    try:
+        return Disc(str(data["id"]), _pair(data["center"], f"{where}.center"), _number(data["radius"], f"{where}.radius"),
+                    velocity, static)
+    except ValueError as exc:
+        raise ValueError(f"{where}: {exc}") from exc
+
+
 def parse(doc, source: str = "<scenario>") -> Scenario:
     """Build a ``Scenario`` from a loaded YAML document."""
     try:
@@ -129,7 +149,10 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
         if not isinstance(s["obstacles"], list):
             raise ValueError("scenario.obstacles: expected a list")
         obstacles = tuple(_obstacle(o, f"scenario.obstacles[{i}]") for i, o in enumerate(s["obstacles"]))
-        ids = [o.id for o in obstacles]
+        if not isinstance(s.get("discs", []), list):
+            raise ValueError("scenario.discs: expected a list")
+        discs = tuple(_disc(d, f"scenario.discs[{i}]") for i, d in enumerate(s.get("discs", [])))
+        ids = [o.id for o in obstacles] + [d.id for d in discs]
         if len(set(ids)) != len(ids):
             raise ValueError(f"scenario.obstacles: duplicate ids {sorted({i for i in ids if ids.count(i) > 1})}")
         frame_dt = _number(s.get("frame_dt", 1.0), "scenario.frame_dt")
@@ -145,6 +168,7 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
             goal=_point(s["goal"], "scenario.goal"),
             obstacles=obstacles,
             frame_dt=frame_dt,
+            discs=discs,
         )
         for name, p in (("start", scenario.start), ("goal", scenario.goal)):
             if not search.contains(*p.position):
@@ -161,6 +185,10 @@ def _check_moving_inside(scenario: Scenario) -> None:
     for i, o in enumerate(scenario.obstacles):
         if not o.static and not all(lim.contains(x, y) for x, y in o.polygon):
             raise ValueError(f"scenario.obstacles[{i}]: moving obstacle {o.id!r} starts outside obstacle_limits")
+    for i, d in enumerate(scenario.discs):
+        (x, y), r = d.center, d.radius
+        if not d.static and not (lim.contains(x - r, y - r) and lim.contains(x + r, y + r)):
+            raise ValueError(f"scenario.discs[{i}]: moving disc {d.id!r} starts outside obstacle_limits")
 
 
 def to_yaml(scenario: Scenario, comment: str = "") -> str:
@@ -183,6 +211,10 @@ def to_yaml(scenario: Scenario, comment: str = "") -> str:
                          "polygon": [list(p) for p in o.polygon]})
         for o in scenario.obstacles
     ]
+    if scenario.discs:
+        lines.append("  discs:")
+        lines += ["    - " + _flow({"id": d.id, "static": d.static, "velocity": list(d.velocity), "center": list(d.center),
+                                    "radius": d.radius}) for d in scenario.discs]
     return "\n".join(lines) + "\n"
 
 

@@ -21,7 +21,7 @@ from sepso_msgs_json import codec
 from sepso_planner.engine.scene import MAX_COORDINATE, Bounds, Obstacle, Scene
 
 PACKAGE = Path(msgs.__file__).parent
-SCHEMA = json.loads(msgs.schema_path().read_text())
+SCHEMA = json.loads(msgs.schema_path(1).read_text())  # the documents below are version 1; test_msgs_json_v2 has 2
 VALIDATOR = jsonschema.Draft202012Validator(SCHEMA)
 WORLD = Bounds(-MAX_COORDINATE, -MAX_COORDINATE, MAX_COORDINATE, MAX_COORDINATE)
 DELETE = object()
@@ -71,7 +71,7 @@ REJECTED = [
     ("not-an-object", "[1, 2]", "", "expected an object, got array"),
     ("wrong-schema", variant("schema", "std_msgs/String"), "schema", "expected 'sepso_msgs_json/ObstacleArray'"),
     ("no-schema", variant("schema"), "schema", "missing"),
-    ("unknown-version", variant("version", 2), "version", "unsupported version 2"),
+    ("unknown-version", variant("version", 3), "version", "unsupported version 3"),
     ("version-as-text", variant("version", "1"), "version", "expected an integer, got string"),
     ("missing-velocity", variant("obstacles.0.velocity"), "obstacles[0].velocity", "missing"),
     ("missing-nanosec", variant("header.stamp.nanosec"), "header.stamp.nanosec", "missing"),
@@ -237,7 +237,7 @@ def test_decode_header_reads_the_header_alone_and_leaves_the_obstacles_unchecked
 @pytest.mark.parametrize(
     "text, field, reason",
     [("[]", "", "expected an object"), (variant("header", DELETE), "header", "missing"),
-     (variant("version", 2), "version", "unsupported version"),
+     (variant("version", 3), "version", "unsupported version"),
      (variant("header.stamp.nanosec", -1), "header.stamp.nanosec", "outside"), ("{", "", "not JSON")],
     ids=["array", "no-header", "version", "nanosec", "not-json"],
 )
@@ -304,7 +304,7 @@ def test_checks_json_schema_cannot_state_are_python_only(name, text, field, reas
 def test_schema_states_the_codec_limits():
     defs = SCHEMA["$defs"]
     assert SCHEMA["properties"]["schema"]["const"] == msgs.SCHEMA_NAME
-    assert SCHEMA["properties"]["version"]["const"] == msgs.VERSION == 1
+    assert SCHEMA["properties"]["version"]["const"] == 1 and msgs.VERSIONS == (1, 2)
     assert SCHEMA["properties"]["obstacles"]["maxItems"] == msgs.MAX_OBSTACLES
     assert defs["obstacle"]["properties"]["polygon"]["maxItems"] == msgs.MAX_VERTICES
     coordinate = defs["vector"]["items"]
@@ -312,7 +312,7 @@ def test_schema_states_the_codec_limits():
     assert defs["name"]["maxLength"] == codec.MAX_NAME_LENGTH
     assert defs["name"]["not"]["pattern"] == codec._NOT_A_NAME_CHARACTER.pattern
     assert defs["header"]["properties"]["stamp"]["properties"]["sec"]["maximum"] == codec.MAX_SEC
-    assert msgs.schema_path().name == f"obstacle_array.v{msgs.VERSION}.schema.json"
+    assert msgs.schema_path(1).name == "obstacle_array.v1.schema.json"
     jsonschema.Draft202012Validator.check_schema(SCHEMA)
 
 
@@ -448,7 +448,7 @@ def test_a_document_beyond_max_edges_is_refused_before_its_polygons_are_checked(
     doc["obstacles"] = [{"id": f"t{k}", "polygon": p, "velocity": [0, 0], "static": True} for k, p in enumerate(polygons)]
     doc["obstacles"][-1]["polygon"] = [[0, 0], [4, 2], [4, 0], [0, 3]]  # a bow-tie: never looked at
     text = json.dumps(doc)
-    with pytest.raises(msgs.TooManyEdges, match="6001 polygon edges, more than max_edges 1024") as caught:
+    with pytest.raises(msgs.TooManyEdges, match=r"6001 edges \(polygon edges and discs\), more than max_edges 1024") as caught:
         msgs.decode(text, max_edges=1024)
     assert caught.value.header == msgs.decode_header(text) and caught.value.edges == 6001
     with pytest.raises(msgs.ObstacleMessageError, match="not a simple polygon"):

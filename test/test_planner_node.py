@@ -25,7 +25,8 @@ from sepso_planner.nodes.conversions import path_points, pose_stamped
 from sepso_planner.nodes.planner_node import PlannerNode
 from sepso_planner.nodes.planner_params import PARAMS
 from sepso_planner.nodes.qos import STATE_QOS
-from sepso_planner.engine.scene import Obstacle
+from sepso_planner.engine.scene import Disc, Obstacle
+from shapely.geometry import LineString, Point
 
 from ros_graph import Graph
 
@@ -53,7 +54,7 @@ class Client(Node):
         self._sec = 0
         self.pose_frame_id = "map"
 
-    def send(self, start=(0.5, 0.5), goal=(3.5, 3.5), obstacles=(BOX,), frame_id="map", raw: str | None = None):
+    def send(self, start=(0.5, 0.5), goal=(3.5, 3.5), obstacles=(BOX,), frame_id="map", raw: str | None = None, discs=()):
         """Publish one frame with a fresh stamp; returns the stamp (sec, nanosec)."""
         self._sec += 1
         header = Header(frame_id=self.pose_frame_id)
@@ -61,7 +62,7 @@ class Client(Node):
         self.start.publish(pose_stamped(*start, header))
         self.goal.publish(pose_stamped(*goal, header))
         stamp = sepso_msgs_json.Stamp(self._sec, 0)
-        text = raw if raw is not None else sepso_msgs_json.encode(sepso_msgs_json.from_obstacles(obstacles, stamp, frame_id))
+        text = raw if raw is not None else sepso_msgs_json.encode(sepso_msgs_json.from_obstacles(obstacles, stamp, frame_id, discs))
         self.obstacles.publish(String(data=text))
         return (self._sec, 0)
 
@@ -597,3 +598,29 @@ def test_a_new_robot_radius_applies_once_its_engines_are_built(graph):
     _, status = send_and_wait(g, client)
     assert status["status"] == "OK" and g.spin_until(lambda: client.plans, timeout=5.0)
     assert LineString(path_points(client.plans[-1])).distance(Polygon(BOX.polygon)) > 0.3
+
+
+def plan_of(client, stamp):
+    return next(p for p in reversed(client.plans) if (p.header.stamp.sec, p.header.stamp.nanosec) == stamp)
+
+
+def test_discs_in_a_version_2_message_are_kept_clear_by_the_robot_radius(graph):
+    g, planner, client = graph
+    crowd = (Disc("person_0", (2.0, 2.0), 0.4, (0.0, 0.03)), Disc("person_1", (1.2, 2.6), 0.25), Disc("person_2", (2.8, 1.3), 0.3))
+    stamp, status = send_and_wait(g, client, obstacles=(), discs=crowd)
+    assert status["status"] == "OK" and status["collision_free"]
+    assert g.spin_until(lambda: any((p.header.stamp.sec, p.header.stamp.nanosec) == stamp for p in client.plans), 5.0)
+    line = LineString(path_points(plan_of(client, stamp)))
+    radius = planner.get_parameter("robot_radius").value
+    assert radius > 0 and min(line.distance(Point(d.center)) - d.radius for d in crowd) > radius
+
+
+def test_a_version_1_message_is_still_planned(graph):
+    g, _, client = graph
+    doc = json.loads(sepso_msgs_json.encode(sepso_msgs_json.from_obstacles((BOX,), sepso_msgs_json.Stamp(0, 0), "map")))
+    doc["version"] = 1
+    del doc["discs"]
+    stamp = client._sec + 1
+    doc["header"]["stamp"] = {"sec": stamp, "nanosec": 0}
+    _, status = send_and_wait(g, client, raw=json.dumps(doc))
+    assert status["status"] == "OK" and status["collision_free"]

@@ -136,3 +136,14 @@ def test_obstacle_states_are_the_obstacles_as_plain_values():
     for _ in range(40):
         sim.step(0.3)
         assert [Obstacle(*state) for state in sim.obstacle_states()] == list(sim.obstacles())
+
+
+@pytest.mark.parametrize("sim_graph", [{"scenario": "random", "seed": 2, "random_discs": 3, "rate_hz": 20.0}], indirect=True)
+def test_random_scenes_publish_walkers_as_discs_with_markers(sim_graph):
+    g, _, listener = sim_graph
+    array = sepso_msgs_json.decode(listener.got["obstacles"][-1].data)
+    assert [d.id for d in array.discs] == ["walker_0", "walker_1", "walker_2"]
+    assert all(d.radius == 0.25 for d in array.discs)
+    assert g.spin_until(lambda: listener.got["obstacle_markers"], timeout=5.0)
+    namespaces = [m.ns for m in listener.got["obstacle_markers"][-1].markers]
+    assert namespaces.count("discs") == 3 and namespaces.count("disc_velocities") == 3

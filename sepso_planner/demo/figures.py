@@ -10,11 +10,19 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
 from matplotlib.patches import Polygon as PolygonPatch  # noqa: E402
 
 from .recorder import FrameRecord  # noqa: E402
 
 ARROW_SECONDS = 10.0  # velocity arrows show 10 s of motion (10 paper frames)
+
+
+def _velocity_arrow(ax, origin, velocity) -> None:
+    """An arrow from ``origin`` to where ``velocity`` takes it in ``ARROW_SECONDS``."""
+    (x, y), (vx, vy) = origin, velocity
+    ax.annotate("", xy=(x + ARROW_SECONDS * vx, y + ARROW_SECONDS * vy), xytext=(x, y),
+                arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.2})
 
 
 def draw_frame(ax, record: FrameRecord, bounds: Sequence[float], title: str = "") -> None:
@@ -30,9 +38,12 @@ def draw_frame(ax, record: FrameRecord, bounds: Sequence[float], title: str = ""
         if not obs.static:
             cx = sum(p[0] for p in obs.polygon) / len(obs.polygon)
             cy = sum(p[1] for p in obs.polygon) / len(obs.polygon)
-            vx, vy = obs.velocity
-            ax.annotate("", xy=(cx + ARROW_SECONDS * vx, cy + ARROW_SECONDS * vy), xytext=(cx, cy),
-                        arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.2})
+            _velocity_arrow(ax, (cx, cy), obs.velocity)
+    for disc in record.discs:
+        colour = "0.45" if disc.static else "tab:orange"
+        ax.add_patch(Circle(disc.center, disc.radius, facecolor=colour, edgecolor="k", alpha=0.8))
+        if not disc.static:
+            _velocity_arrow(ax, disc.center, disc.velocity)
     if record.path is not None:
         ax.plot(record.path[:, 0], record.path[:, 1], "-o", color="tab:blue", ms=3, lw=1.8)
     if record.start is not None:

@@ -57,7 +57,17 @@ class FrameRecord:
         Decoded here, not on arrival, so that a recorder watching a run does
         not spend CPU checking polygons while the planner plans on them.
         """
-        return None if self.obstacles_json is None else sepso_msgs_json.decode(self.obstacles_json).obstacles
+        return None if self.array is None else self.array.obstacles
+
+    @property
+    def discs(self) -> tuple:
+        """The frame's decoded ``DiscMsg`` items (none if the obstacles never came)."""
+        return () if self.array is None else self.array.discs
+
+    @functools.cached_property
+    def array(self) -> sepso_msgs_json.ObstacleArray | None:
+        """The frame's whole decoded obstacle message (None if it never came)."""
+        return None if self.obstacles_json is None else sepso_msgs_json.decode(self.obstacles_json)
 
     @property
     def complete(self) -> bool:

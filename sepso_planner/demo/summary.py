@@ -13,7 +13,7 @@ def truly_free(record: FrameRecord, radius: float = 0.0) -> bool:
     """Shapely's verdict on the frame's path against the frame's own obstacles (False without a path)."""
     if record.path is None or len(record.path) == 0:
         return False
-    return not path_collides(record.path, [o.polygon for o in record.obstacles], radius)
+    return not path_collides(record.path, [o.polygon for o in record.obstacles], radius, record.discs)
 
 
 def ends_match(record: FrameRecord, tol: float = 1e-6) -> bool:

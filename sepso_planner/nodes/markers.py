@@ -1,7 +1,8 @@
 """RViz markers for obstacles and plans (``visualization_msgs/MarkerArray``).
 
 Obstacles are anything with ``id``, ``polygon``, ``velocity`` and ``static``
-(the engine's ``Obstacle`` or a decoded message).  Each frame's array starts
+(the engine's ``Obstacle`` or a decoded message), discs anything with ``id``,
+``center``, ``radius``, ``velocity`` and ``static``.  Each frame's array starts
 with a DELETEALL marker, so obstacles that disappear do not linger in RViz.
 """
 
@@ -36,8 +37,8 @@ def _delete_all(header: Header) -> Marker:
     return Marker(header=header, action=Marker.DELETEALL)
 
 
-def obstacle_markers(obstacles: Iterable, header: Header) -> MarkerArray:
-    """One closed outline per obstacle, plus a velocity arrow for each moving one."""
+def obstacle_markers(obstacles: Iterable, header: Header, discs: Iterable = ()) -> MarkerArray:
+    """One closed outline per obstacle, one flat cylinder per disc, and a velocity arrow for each moving one."""
     markers = [_delete_all(header)]
     for i, obs in enumerate(obstacles):
         colour = STATIC_COLOUR if obs.static else MOVING_COLOUR
@@ -48,11 +49,25 @@ def obstacle_markers(obstacles: Iterable, header: Header) -> MarkerArray:
         if not obs.static:
             cx = sum(p[0] for p in obs.polygon) / len(obs.polygon)
             cy = sum(p[1] for p in obs.polygon) / len(obs.polygon)
-            vx, vy = obs.velocity
-            arrow = _marker(header, "velocities", i, Marker.ARROW, colour, 0.015)
-            arrow.points = [_point(cx, cy), _point(cx + ARROW_SECONDS * vx, cy + ARROW_SECONDS * vy)]
-            markers.append(arrow)
+            markers.append(_velocity_arrow(header, "velocities", i, (cx, cy), obs.velocity, colour))
+    for i, disc in enumerate(discs):
+        colour = STATIC_COLOUR if disc.static else MOVING_COLOUR
+        body = _marker(header, "discs", i, Marker.CYLINDER, colour, 2 * disc.radius)
+        body.scale.y, body.scale.z = 2 * disc.radius, 0.05
+        body.pose.position = _point(*disc.center)
+        body.text = str(disc.id)
+        markers.append(body)
+        if not disc.static:
+            markers.append(_velocity_arrow(header, "disc_velocities", i, disc.center, disc.velocity, colour))
     return MarkerArray(markers=markers)
+
+
+def _velocity_arrow(header: Header, ns: str, marker_id: int, origin, velocity, colour: ColorRGBA) -> Marker:
+    """An arrow from ``origin`` to where ``velocity`` takes it in ``ARROW_SECONDS``."""
+    (x, y), (vx, vy) = origin, velocity
+    arrow = _marker(header, ns, marker_id, Marker.ARROW, colour, 0.015)
+    arrow.points = [_point(x, y), _point(x + ARROW_SECONDS * vx, y + ARROW_SECONDS * vy)]
+    return arrow
 
 
 def plan_markers(waypoints, header: Header, collision_free: bool) -> MarkerArray:

@@ -40,6 +40,7 @@ PARAMS = (
     ParamSpec("rate_hz", 10.0, "Frames published per second (wall clock)", (0.1, 1000.0)),
     ParamSpec("time_scale", 1.0, "Scene seconds per wall second; each frame advances time_scale / rate_hz s", (0.0, 1000.0)),
     ParamSpec("seed", 0, "Seed of random scenarios (scenario 'random')", (0, 2**31 - 1)),
+    ParamSpec("random_discs", 0, "Walkers (discs of 0.25 m, published as discs) in random scenarios", (0, 256)),
     ParamSpec("frame_id", "map", "Frame of every published message"),
     ParamSpec("lockstep", False, "Advance one frame only after a plan for the current frame arrives on 'plan'"),
     ParamSpec("lockstep_timeout_s", 5.0, "In lockstep, advance anyway after this long without a plan, once a first plan came (0: never)", (0.0, 3600.0)),
@@ -55,7 +56,7 @@ class SimNode(NamesUndeclared, Node):
         super().__init__("sim", **kwargs)
         self._p = declare(self, PARAMS)
         check_frame_id(self._p["frame_id"])
-        self._sim = DynamicScene(self._load(self._p["scenario"], self._p["seed"]))
+        self._sim = DynamicScene(self._load(self._p))
         self._latest_plan: np.ndarray | None = None  # (P, 2)
         self._planner_seen = False  # a plan or a final plan_status has arrived
         self._frame_header: Header | None = None
@@ -71,6 +72,7 @@ class SimNode(NamesUndeclared, Node):
         self._timer = self.create_timer(1.0 / self._p["rate_hz"], self._tick)
         self.get_logger().info(
             f"scenario '{self._sim.scenario.name}': {len(self._sim.scenario.obstacles)} obstacles, "
+            f"{len(self._sim.scenario.discs)} discs, "
             f"{self._p['rate_hz']} Hz, lockstep={self._p['lockstep']}"
         )
 
@@ -80,20 +82,23 @@ class SimNode(NamesUndeclared, Node):
 
     # -- parameters --------------------------------------------------------
 
+    SCENE_PARAMETERS = {"scenario", "seed", "random_discs"}
+
     @staticmethod
-    def _load(name: str, seed: int):
-        if name == "random":
+    def _load(p: dict):
+        """The scenario the parameters ``p`` name: a shipped one, a file, or a seeded random one."""
+        if p["scenario"] == "random":
             from sepso_sim.random_scene import random_scenario
 
-            return random_scenario(seed)
-        return scenario_io.load(name)
+            return random_scenario(p["seed"], n_discs=p["random_discs"])
+        return scenario_io.load(p["scenario"])
 
     def _validate(self, changes: list[Parameter]):
         new = values_after(self, PARAMS, changes)
         try:
             check_frame_id(new["frame_id"])
-            if any(p.name in ("scenario", "seed") for p in changes):
-                self._load(new["scenario"], new["seed"])
+            if any(p.name in self.SCENE_PARAMETERS for p in changes):
+                self._load(new)
         except (ValueError, OSError) as exc:
             return refuse(str(exc))
         return accept()
@@ -101,8 +106,8 @@ class SimNode(NamesUndeclared, Node):
     def _apply(self, changes: list[Parameter]) -> None:
         self._p = values_after(self, PARAMS, changes)
         names = {p.name for p in changes}
-        if names & {"scenario", "seed"}:
-            self._sim = DynamicScene(self._load(self._p["scenario"], self._p["seed"]))
+        if names & self.SCENE_PARAMETERS:
+            self._sim = DynamicScene(self._load(self._p))
             self._frame_header = None
         if "rate_hz" in names:
             self._timer.cancel()
@@ -192,7 +197,7 @@ class SimNode(NamesUndeclared, Node):
         after, and only when something (RViz) subscribes: they are pure
         display, and building them costs about as much as the obstacle checks.
         """
-        prepared = sepso_msgs_json.prepare(self._obstacle_msgs())
+        prepared = sepso_msgs_json.prepare(*self._obstacle_msgs())
         if header is None:
             header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._p["frame_id"])
             self._frame_header = header
@@ -204,11 +209,12 @@ class SimNode(NamesUndeclared, Node):
         self._pub_goal.publish(pose_stamped(gx, gy, header))
         self._pub_obstacles.publish(obstacles)
         if self._pub_markers.get_subscription_count() > 0:
-            self._pub_markers.publish(obstacle_markers(prepared.obstacles, header))
+            self._pub_markers.publish(obstacle_markers(prepared.obstacles, header, prepared.discs))
 
-    def _obstacle_msgs(self) -> tuple[sepso_msgs_json.ObstacleMsg, ...]:
-        """The current obstacles as messages; ``prepare`` checks each polygon, so they are not checked here first."""
-        return tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states())
+    def _obstacle_msgs(self) -> tuple[tuple[sepso_msgs_json.ObstacleMsg, ...], tuple[sepso_msgs_json.DiscMsg, ...]]:
+        """The current polygons and discs as messages; ``prepare`` checks each, so they are not checked here first."""
+        return (tuple(sepso_msgs_json.ObstacleMsg(*state) for state in self._sim.obstacle_states()),
+                tuple(sepso_msgs_json.DiscMsg(*state) for state in self._sim.disc_states()))
 
 
 def main(args: list[str] | None = None) -> int:
