@@ -16,6 +16,9 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-torch</exec_depend>
+  <!-- the map's distance transform, and reading map_server images -->
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
   <!-- the demo's pictures and the evolver's curve -->
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- the evolver's progress bar -->

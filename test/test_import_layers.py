@@ -26,7 +26,7 @@ LAYERS = {
     "sepso_planner.demo": 3,
 }
 # What the engine may import besides itself and the standard library.
-ENGINE_THIRD_PARTY = {"numpy", "torch", "yaml", "ament_index_python"}
+ENGINE_THIRD_PARTY = {"numpy", "torch", "yaml", "scipy", "ament_index_python"}  # scipy: the map's distance transform
 
 
 def module_name(path: Path) -> str:
@@ -86,7 +86,7 @@ def test_imports_run_down_the_layers(path):
     assert violations(path) == []
 
 
-def test_engine_imports_only_torch_numpy_yaml():
+def test_engine_imports_only_torch_numpy_yaml_scipy():
     for path in (ROOT / "sepso_planner" / "engine").rglob("*.py"):
         for name in imports_of(path):
             top = name.split(".")[0]

@@ -171,6 +171,7 @@ def test_package_xml_declares_runtime_depends():
 ROSDEP_KEYS = {
     'numpy': 'python3-numpy', 'yaml': 'python3-yaml', 'torch': 'python3-torch',
     'matplotlib': 'python3-matplotlib', 'tqdm': 'python3-tqdm', 'shapely': 'python3-shapely',
+    'scipy': 'python3-scipy', 'PIL': 'python3-pil',
 }
 INSTALLED = ('sepso_planner', 'sepso_sim', 'sepso_msgs_json')
 # Runtime imports with no rosdep key: package.xml names them in a comment, requirements.txt pins them.

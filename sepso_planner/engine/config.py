@@ -47,9 +47,10 @@ class PlannerConfig:
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
     edge_capacity: int | None = None  # padded obstacle edges; None: power of two >= scene
+    grid_samples: int = 16  # clearance samples per path segment on a map (sepso_planner.engine.grid_map)
 
     def __post_init__(self):
-        for name in ("groups", "particles", "waypoints", "truncation_window", "min_iterations"):
+        for name in ("groups", "particles", "waypoints", "truncation_window", "min_iterations", "grid_samples"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")

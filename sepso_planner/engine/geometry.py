@@ -26,13 +26,29 @@ import torch
 CONTACT_TOLERANCE = 1e-5
 
 
+class GridField(NamedTuple):
+    """A map's clearance grid on the planning device (:mod:`sepso_planner.engine.grid_map`), padded to ``C`` cells.
+
+    The size and placement are tensors, so maps of any size up to the
+    capacity run through one compiled step; only ``samples`` is compiled in.
+    """
+
+    clearance: torch.Tensor  # (C,) metres, the (H, W) grid row-major (row 0 at the lowest y), then padding
+    origin: torch.Tensor  # (2,) metres: the lower-left corner of cell (0, 0)
+    inv_resolution: torch.Tensor  # () cells per metre
+    width: torch.Tensor  # () W, as a float
+    height: torch.Tensor  # () H, as a float
+    samples: int  # K samples per path segment
+
+
 class Edges(NamedTuple):
-    """The obstacle rows of one scene on the planning device, padded to a fixed capacity ``E``."""
+    """The static world of one scene on the planning device: obstacle rows padded to a capacity ``E``, and the map."""
 
     c: torch.Tensor  # (E, 2) edge starts (a disc's centre)
     d: torch.Tensor  # (E, 2) edge ends (a disc's centre again)
     valid: torch.Tensor  # (E,) bool, False on padding
     reach: torch.Tensor  # (E,) clearance added to the robot radius: a disc's radius, 0 for polygon edges
+    grid: GridField | None = None  # the map, when there is one
 
 
 def path_length_lanes(px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
@@ -62,7 +78,32 @@ def contact_count_lanes(px: torch.Tensor, py: torch.Tensor, edges: Edges, radius
         ``(B,)`` float tensor of counts.
     """
     pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
-    return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+    count = pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+    return count if edges.grid is None else count + grid_contact_count_lanes(px, py, edges.grid, radius)
+
+
+def grid_contact_count_lanes(px: torch.Tensor, py: torch.Tensor, grid: GridField, radius: float) -> torch.Tensor:
+    """Samples of each path ``(P, B)`` too close to the map's occupied cells, ``(B,)``; 0 means free of the map.
+
+    Each segment gets ``K`` samples at the midpoints of ``K`` equal pieces, so
+    every point of it is within ``spacing / 2`` of one; a sample counts when
+    its cell's clearance is not above ``radius + spacing / 2``.  A point off
+    the map has clearance 0.  Conservative by construction (the grid's
+    clearance is a lower bound, and 1-Lipschitz in the point).
+    """
+    ax, ay = px[:-1], py[:-1]  # (S, B)
+    ux, uy = px[1:] - ax, py[1:] - ay
+    k = grid.samples
+    t = (torch.arange(k, dtype=px.dtype, device=px.device) + 0.5).div(k)[:, None, None]  # (K, 1, 1)
+    qx, qy = ax + t * ux, ay + t * uy  # (K, S, B)
+    half_spacing = (ux * ux + uy * uy).sqrt() * (0.5 / k)  # (S, B)
+    col = ((qx - grid.origin[0]) * grid.inv_resolution).floor()  # (K, S, B) as floats
+    row = ((qy - grid.origin[1]) * grid.inv_resolution).floor()
+    inside = (col >= 0) & (col < grid.width) & (row >= 0) & (row < grid.height)
+    index = (torch.minimum(row.clamp_min(0), grid.height - 1) * grid.width
+             + torch.minimum(col.clamp_min(0), grid.width - 1)).long()  # (K, S, B)
+    clear = torch.where(inside, grid.clearance[index], torch.zeros_like(qx))
+    return (clear <= radius + half_spacing + CONTACT_TOLERANCE).to(px.dtype).sum(dim=(0, 1))
 
 
 def predicted_contact_count_lanes(

@@ -134,7 +134,8 @@ class Planner:
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         b = scene.bounds
         usable = np.isfinite(pts).all(1) & (pts[:, 0] >= b.xmin) & (pts[:, 0] <= b.xmax) & (pts[:, 1] >= b.ymin) & (pts[:, 1] <= b.ymax)
-        tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype)
+        tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype,
+                                   grid_samples=self.config.grid_samples)
         as_t = torch.as_tensor(np.nan_to_num(pts), dtype=self.dtype, device=self.device)
         hits = points_in_collision(as_t, tensors.edges, scene.robot_radius).cpu().numpy()
         return ~usable | hits
@@ -217,7 +218,7 @@ class Planner:
     def _problem_tensors(self, scene: Scene, start: np.ndarray, goal: np.ndarray) -> PathTensors:
         capacity = self.config.edge_capacity or max(self._capacity, edge_capacity_for(scene.num_edges))
         self._capacity = capacity
-        st = scene.to_tensors(capacity, self.device, self.dtype)
+        st = scene.to_tensors(capacity, self.device, self.dtype, grid_samples=self.config.grid_samples)
         as_t = lambda a: torch.as_tensor(np.nan_to_num(a), dtype=self.dtype, device=self.device)  # noqa: E731
         return PathTensors(as_t(start), as_t(goal), st.edges, self._prediction(scene, capacity))
 

@@ -263,6 +263,7 @@ class Scene:
     bounds: Bounds
     robot_radius: float = 0.0
     discs: tuple[Disc, ...] = ()
+    grid: object = None  # sepso_planner.engine.grid_map.GridMap: the static map, or None
     _ids: frozenset = field(default=frozenset(), init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -314,9 +315,14 @@ class Scene:
         return np.concatenate(starts), np.concatenate(ends), np.concatenate(velocities), reach
 
     def to_tensors(
-        self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False
+        self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False,
+        grid_samples: int = 16,
     ) -> SceneTensors:
-        """Pad the rows (of the moving obstacles only, if ``moving_only``) to ``capacity`` on ``device``."""
+        """Pad the rows (of the moving obstacles only, if ``moving_only``) to ``capacity`` on ``device``.
+
+        The map, if any and not ``moving_only``, comes along as a clearance grid
+        sampled ``grid_samples`` times per path segment.
+        """
         starts, ends, velocities, reach = self.edges(moving_only)
         e = len(starts)
         if e > capacity:
@@ -326,7 +332,8 @@ class Scene:
         c[e:] = d[e:] = (self.bounds.xmin, self.bounds.ymin)
         valid = np.arange(capacity) < e
         as_t = lambda a: torch.as_tensor(a, dtype=dtype, device=device)  # noqa: E731
-        return SceneTensors(Edges(as_t(c), as_t(d), torch.as_tensor(valid, device=device), as_t(r)), e, as_t(v))
+        grid = None if moving_only or self.grid is None else self.grid.field(device, dtype, grid_samples)
+        return SceneTensors(Edges(as_t(c), as_t(d), torch.as_tensor(valid, device=device), as_t(r), grid), e, as_t(v))
 
     def moved(self, dt: float) -> "Scene":
         """The scene after every obstacle moved ``dt`` seconds at its velocity."""
@@ -335,7 +342,7 @@ class Scene:
                      o.velocity, o.static)
             for o in self.obstacles
         )
-        return Scene(obstacles, self.bounds, self.robot_radius, tuple(d.moved(dt) for d in self.discs))
+        return Scene(obstacles, self.bounds, self.robot_radius, tuple(d.moved(dt) for d in self.discs), self.grid)
 
 
 def edge_capacity_for(num_edges: int, minimum: int = 16) -> int:

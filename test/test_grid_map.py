@@ -1,0 +1,146 @@
+"""The map as the planner sees it: OccupancyGrid values checked and thresholded, and a static check that is
+conservative against the grid itself (exact distances to the occupied cells' squares, shapely)."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from shapely.geometry import LineString, Point, box
+from shapely.ops import unary_union
+
+from sepso_planner.engine import geometry, hyperparams
+from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.grid_map import GridMap, MapError
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Obstacle, Scene
+
+
+def random_grid(seed, shape=(30, 40), share=0.03, resolution=0.1, origin=(-1.0, 0.5)):
+    rng = np.random.default_rng(seed)
+    values = np.where(rng.random(shape) < share, 100, 0).astype(np.int8)
+    return GridMap.from_values(values.reshape(-1), shape[1], shape[0], resolution, (*origin, 0.0))
+
+
+def occupied_shape(grid: GridMap):
+    """The occupied cells as one shapely geometry of squares, plus everything outside the map."""
+    rows, cols = np.nonzero(grid.occupied)
+    x0, y0, r = grid.origin[0], grid.origin[1], grid.resolution
+    cells = [box(x0 + c * r, y0 + w * r, x0 + (c + 1) * r, y0 + (w + 1) * r) for w, c in zip(rows, cols)]
+    b = grid.bounds
+    outside = box(b.xmin - 10, b.ymin - 10, b.xmax + 10, b.ymax + 10).difference(box(b.xmin, b.ymin, b.xmax, b.ymax))
+    return unary_union(cells + [outside])
+
+
+def grid_counts(grid, segments, radius, samples=16):
+    edges = Scene((), grid.bounds, radius, grid=grid).to_tensors(16, "cpu", torch.float64, grid_samples=samples).edges
+    return geometry.contact_count(torch.tensor(np.asarray(segments), dtype=torch.float64), edges, radius)
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_cell_clearance_never_exceeds_the_exact_distance_from_any_point_of_the_cell(seed):
+    grid = random_grid(seed)
+    walls = occupied_shape(grid)
+    rng = np.random.default_rng(100 + seed)
+    b = grid.bounds
+    for x, y in zip(rng.uniform(b.xmin, b.xmax, 300), rng.uniform(b.ymin, b.ymax, 300)):
+        row, col = grid.cell_of(x, y)
+        assert grid.clearance[row, col] <= walls.distance(Point(x, y)) + 1e-6
+
+
+@pytest.mark.parametrize("seed, radius", [(0, 0.0), (1, 0.1), (2, 0.25), (3, 0.05)])
+def test_no_accepted_segment_comes_within_the_radius_of_an_occupied_cell(seed, radius):
+    grid = random_grid(seed)
+    walls = occupied_shape(grid)
+    rng = np.random.default_rng(seed)
+    b = grid.bounds
+    starts = np.stack([rng.uniform(b.xmin, b.xmax, 600), rng.uniform(b.ymin, b.ymax, 600)], axis=1)
+    segments = np.stack([starts, starts + rng.normal(0.0, 0.6, (600, 2))], axis=1)  # (600, 2, 2)
+    accepted = (grid_counts(grid, segments, radius) == 0).numpy()
+    distance = np.array([walls.distance(LineString(s)) for s in segments])
+    assert accepted.sum() >= 30  # the test has teeth: many segments were accepted
+    assert (distance[accepted] > radius).all(), segments[accepted & (distance <= radius)][:3]
+
+
+def test_the_check_gives_away_at_most_one_and_a_half_cell_diagonals_plus_half_a_sample_spacing():
+    """The grid's bound loses a diagonal, the point's place in its cell up to half another; the samples half a spacing."""
+    grid = random_grid(5, share=0.01)
+    walls = occupied_shape(grid)
+    rng = np.random.default_rng(5)
+    b, radius, samples = grid.bounds, 0.1, 16
+    starts = np.stack([rng.uniform(b.xmin, b.xmax, 600), rng.uniform(b.ymin, b.ymax, 600)], axis=1)
+    segments = np.stack([starts, starts + rng.normal(0.0, 0.4, (600, 2))], axis=1)
+    refused = (grid_counts(grid, segments, radius, samples) > 0).numpy()
+    slack = 1.5 * math.sqrt(2) * grid.resolution + np.linalg.norm(segments[:, 1] - segments[:, 0], axis=1) / (2 * samples)
+    distance = np.array([walls.distance(LineString(s)) for s in segments])
+    clearly_free = distance > radius + slack + 1e-6
+    assert clearly_free.sum() >= 30 and not (refused & clearly_free).any()
+
+
+def test_unknown_cells_are_obstacles_unless_told_otherwise():
+    values = np.array([0, -1, 50, 65, 100, 0], dtype=np.int8)
+    default = GridMap.from_values(values, 3, 2, 0.5, (0.0, 0.0, 0.0))
+    assert default.occupied.tolist() == [[False, True, False], [True, True, False]]
+    lenient = GridMap.from_values(values, 3, 2, 0.5, (0.0, 0.0, 0.0), occupied_threshold=50, unknown_is_occupied=False)
+    assert lenient.occupied.tolist() == [[False, False, True], [True, True, False]]
+
+
+def test_row_zero_is_the_lowest_y_and_the_map_covers_its_cells():
+    values = np.zeros((4, 5), dtype=np.int8)
+    values[0, 4] = 100  # the bottom-right cell
+    grid = GridMap.from_values(values.reshape(-1), 5, 4, 0.25, (1.0, -2.0, 0.0))
+    assert grid.cell_of(2.2, -1.9) == (0, 4) and grid.occupied[grid.cell_of(2.2, -1.9)]
+    assert (grid.bounds.xmin, grid.bounds.ymin, grid.bounds.xmax, grid.bounds.ymax) == (1.0, -2.0, 2.25, -1.0)
+    assert grid.cell_of(0.9, -1.5) is None
+
+
+@pytest.mark.parametrize("kwargs, field, reason", [
+    ({"width": 0}, "info.width", "whole number > 0"),
+    ({"height": -3}, "info.height", "whole number > 0"),
+    ({"values": np.zeros(5, dtype=np.int8)}, "data", "has 5 values, width x height is 6"),
+    ({"resolution": float("nan")}, "info.resolution", "finite number > 0"),
+    ({"resolution": 0.0}, "info.resolution", "finite number > 0"),
+    ({"origin": (float("inf"), 0.0, 0.0)}, "info.origin", "non-finite"),
+    ({"origin": (0.0, 0.0, 0.3)}, "info.origin.orientation", "rotated map"),
+    ({"origin": (2e5, 0.0, 0.0)}, "info.origin", "beyond"),
+    ({"width": 5000, "height": 5000, "values": np.zeros(25_000_000, dtype=np.int8)}, "info", "at most"),
+])
+def test_bad_maps_are_refused_naming_the_field(kwargs, field, reason):
+    args = {"values": np.zeros(6, dtype=np.int8), "width": 3, "height": 2, "resolution": 0.1, "origin": (0.0, 0.0, 0.0)}
+    args.update(kwargs)
+    with pytest.raises(MapError) as err:
+        GridMap.from_values(**args)
+    assert err.value.field == field and reason in err.value.reason
+
+
+def test_a_full_turn_of_yaw_is_no_rotation():
+    GridMap.from_values(np.zeros(6, dtype=np.int8), 3, 2, 0.1, (0.0, 0.0, 2 * math.pi))
+
+
+def corridor_map():
+    """A 6 x 4 m room at 5 cm with a wall across the middle, open only near the top."""
+    values = np.zeros((80, 120), dtype=np.int8)
+    values[:62, 58:62] = 100
+    values[[0, -1], :] = values[:, [0, -1]] = 100
+    return GridMap.from_values(values.reshape(-1), 120, 80, 0.05, (0.0, 0.0, 0.0))
+
+
+def test_the_planner_finds_the_gap_in_a_wall_and_keeps_its_radius_clear_of_every_cell():
+    grid = corridor_map()
+    walker = Obstacle("cart", ((4.0, 1.0), (4.4, 1.0), (4.4, 1.4), (4.0, 1.4)), (0.05, 0.0))
+    scene = Scene((walker,), grid.bounds, 0.1, grid=grid)
+    cfg = PlannerConfig(groups=8, particles=40, waypoints=8, compile=False, seed=1)
+    result = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path"))).plan(scene, (1.0, 1.0), (5.0, 1.0))
+    assert result.ok and result.collision_free
+    line = LineString(result.waypoints)
+    assert occupied_shape(grid).distance(line) > scene.robot_radius
+    assert line.distance(box(4.0, 1.0, 4.4, 1.4)) > scene.robot_radius
+    assert max(y for _, y in result.waypoints) > 3.1 - scene.robot_radius  # it went through the gap
+
+
+def test_a_start_in_a_wall_is_refused():
+    grid = corridor_map()
+    cfg = PlannerConfig(groups=8, particles=16, compile=False)
+    result = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path"))).plan(
+        Scene((), grid.bounds, 0.1, grid=grid), (3.0, 1.0), (5.0, 1.0))
+    assert result.status.name == "START_IN_COLLISION"
