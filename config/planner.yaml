@@ -42,6 +42,12 @@ planner:
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map
+    # the map (nav_msgs/OccupancyGrid on 'map', transient-local, as map_server publishes it)
+    use_map: false            # (compiled) plan on the map; frames get NO_MAP until one is taken in
+    map_cell_capacity: 2097152  # (compiled) cells of the largest map (2^21: the warehouse's 1.7 M fit)
+    map_samples: 16           # (compiled) clearance samples per path segment
+    map_occupied_threshold: 65  # cells at or above this occupancy (0-100) are obstacles
+    map_unknown_is_occupied: true  # unknown cells (-1) are obstacles
     # when to plan
     plan_rate_hz: 0.0         # 0 = on every obstacle frame; > 0 = timer
     sync_timeout_s: 0.05      # a frame waits this long for its start and goal

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid
 from nav_msgs.msg import Path as PathMsg
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -24,9 +25,10 @@ from sepso_planner.nodes import plan_report
 from sepso_planner.nodes.conversions import path_points, pose_stamped
 from sepso_planner.nodes.planner_node import PlannerNode
 from sepso_planner.nodes.planner_params import PARAMS
-from sepso_planner.nodes.qos import STATE_QOS
+from sepso_planner.nodes.qos import MAP_QOS, STATE_QOS
 from sepso_planner.engine.scene import Disc, Obstacle
-from shapely.geometry import LineString, Point
+from shapely.geometry import LineString, Point, box
+from shapely.ops import unary_union
 
 from ros_graph import Graph
 
@@ -624,3 +626,74 @@ def test_a_version_1_message_is_still_planned(graph):
     doc["header"]["stamp"] = {"sec": stamp, "nanosec": 0}
     _, status = send_and_wait(g, client, raw=json.dumps(doc))
     assert status["status"] == "OK" and status["collision_free"]
+
+
+def wall_map(stamp_sec=1, frame_id="map", width=80, height=80, data=None) -> OccupancyGrid:
+    """A 4 x 4 m room at 5 cm: a wall across x = 2 m, open above y = 3.1 m."""
+    values = np.zeros((height, width), dtype=np.int8)
+    values[:62, 39:41] = 100
+    msg = OccupancyGrid()
+    msg.header.frame_id, msg.header.stamp.sec = frame_id, stamp_sec
+    msg.info.width, msg.info.height, msg.info.resolution = width, height, 0.05
+    msg.info.origin.orientation.w = 1.0
+    msg.data = values.reshape(-1).tolist() if data is None else data
+    return msg
+
+
+def wall_cells(msg: OccupancyGrid):
+    values = np.array(msg.data, dtype=np.int8).reshape(msg.info.height, msg.info.width)
+    rows, cols = np.nonzero(values >= 65)
+    r = msg.info.resolution
+    return unary_union([box(c * r, w * r, (c + 1) * r, (w + 1) * r) for w, c in zip(rows, cols)])
+
+
+@pytest.fixture
+def map_graph():
+    g = Graph()
+    planner = g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("use_map", value=True)]))
+    client = g.add(Client(context=g.context))
+    client.map = client.create_publisher(OccupancyGrid, "map", MAP_QOS)
+    assert g.spin_until(client.connected, timeout=10.0)
+    yield g, planner, client
+    g.close()
+
+
+def map_status(client, code):
+    return [d for d in client.statuses if d["status"] == code]
+
+
+def test_with_use_map_frames_wait_for_a_map_then_plan_clear_of_every_occupied_cell(map_graph):
+    g, planner, client = map_graph
+    _, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
+    assert status["status"] == "NO_MAP"
+    grid = wall_map()
+    client.map.publish(grid)
+    assert g.spin_until(lambda: map_status(client, "MAP_READY"), timeout=10.0)
+    ready = map_status(client, "MAP_READY")[-1]
+    assert ready["cells"] == 6400 and ready["intake_ms"] >= 0 and ready["bounds"] == pytest.approx([0.0, 0.0, 4.0, 4.0])
+    stamp, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
+    assert status["status"] == "OK", status
+    assert g.spin_until(lambda: any((p.header.stamp.sec, p.header.stamp.nanosec) == stamp for p in client.plans), 5.0)
+    line = LineString(path_points(plan_of(client, stamp)))
+    assert wall_cells(grid).distance(line) > planner.get_parameter("robot_radius").value
+    assert g.spin_until(lambda: client.diagnostics and any(
+        kv.key == "map_intake_ms" and kv.value != "nan" for kv in client.diagnostics[-1].status[0].values), 5.0)
+
+
+@pytest.mark.parametrize("bad, field", [
+    (dict(data=[0] * 10), "data"),
+    (dict(width=0, data=[]), "info.width"),
+    (dict(frame_id="odom"), "header.frame_id"),
+], ids=["short-data", "zero-width", "other-frame"])
+def test_a_bad_map_is_refused_naming_the_field_and_the_last_good_map_stays(map_graph, bad, field):
+    g, planner, client = map_graph
+    good = wall_map()
+    client.map.publish(good)
+    assert g.spin_until(lambda: map_status(client, "MAP_READY"), timeout=10.0)
+    client.map.publish(wall_map(**bad))
+    assert g.spin_until(lambda: map_status(client, "BAD_MAP"), timeout=10.0)
+    assert map_status(client, "BAD_MAP")[-1]["field"] == field
+    stamp, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
+    assert status["status"] == "OK"
+    assert g.spin_until(lambda: any((p.header.stamp.sec, p.header.stamp.nanosec) == stamp for p in client.plans), 5.0)
+    assert wall_cells(good).distance(LineString(path_points(plan_of(client, stamp)))) > 0.0  # still the wall's map

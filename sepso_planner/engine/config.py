@@ -48,6 +48,7 @@ class PlannerConfig:
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
     edge_capacity: int | None = None  # padded obstacle edges; None: power of two >= scene
     grid_samples: int = 16  # clearance samples per path segment on a map (sepso_planner.engine.grid_map)
+    grid_capacity: int | None = None  # map cells padded to; None: power of two >= the map's
 
     def __post_init__(self):
         for name in ("groups", "particles", "waypoints", "truncation_window", "min_iterations", "grid_samples"):
@@ -58,8 +59,10 @@ class PlannerConfig:
             raise ValueError(f"max_iterations must be a positive integer or None, got {self.max_iterations!r}")
         if isinstance(self.refine_rounds, bool) or not isinstance(self.refine_rounds, int) or self.refine_rounds < 0:
             raise ValueError(f"refine_rounds must be a non-negative integer, got {self.refine_rounds!r}")
-        if self.edge_capacity is not None and (not isinstance(self.edge_capacity, int) or self.edge_capacity < 1):
-            raise ValueError(f"edge_capacity must be a positive integer or None, got {self.edge_capacity!r}")
+        for name in ("edge_capacity", "grid_capacity"):
+            value = getattr(self, name)
+            if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+                raise ValueError(f"{name} must be a positive integer or None, got {value!r}")
         _check_range("gamma", self.gamma, 0.0, 1.0)
         _check_range("pi_interval", self.pi_interval, 0.0, 10.0)
         _check_range("delta", self.delta, 0.0, math.inf)

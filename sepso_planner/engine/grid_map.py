@@ -107,13 +107,18 @@ class GridMap:
         centres = ndimage.distance_transform_edt(padded)[1:-1, 1:-1]  # cells to the nearest occupied centre
         return np.maximum((centres - math.sqrt(2.0)) * self.resolution, 0.0).astype(np.float32)
 
-    def field(self, device, dtype=torch.float32, samples: int = 16) -> GridField:
-        """The clearance grid on ``device``, padded to a power-of-two cell count; built once per device and dtype."""
-        key = (str(device), dtype, int(samples))
+    def field(self, device, dtype=torch.float32, samples: int = 16, capacity: int | None = None) -> GridField:
+        """The clearance grid on ``device``, padded to ``capacity`` cells (None: the next power of two); built once.
+
+        Raises ``MapError`` if the map has more cells than ``capacity``.
+        """
+        key = (str(device), dtype, int(samples), capacity)
         cached = self._fields.get(key)
         if cached is None:
             cells = self.clearance.size
-            flat = np.zeros(cell_capacity_for(cells), dtype=np.float32)
+            if capacity is not None and cells > capacity:
+                raise MapError("info", f"{cells} cells, more than the engines' map_cell_capacity {capacity}")
+            flat = np.zeros(capacity or cell_capacity_for(cells), dtype=np.float32)
             flat[:cells] = self.clearance.reshape(-1)
             scalar = lambda v: torch.tensor(float(v), dtype=dtype, device=device)  # noqa: E731
             h, w = self.shape

@@ -135,7 +135,7 @@ class Planner:
         b = scene.bounds
         usable = np.isfinite(pts).all(1) & (pts[:, 0] >= b.xmin) & (pts[:, 0] <= b.xmax) & (pts[:, 1] >= b.ymin) & (pts[:, 1] <= b.ymax)
         tensors = scene.to_tensors(self.config.edge_capacity or edge_capacity_for(scene.num_edges), self.device, self.dtype,
-                                   grid_samples=self.config.grid_samples)
+                                   grid_samples=self.config.grid_samples, grid_capacity=self.config.grid_capacity)
         as_t = torch.as_tensor(np.nan_to_num(pts), dtype=self.dtype, device=self.device)
         hits = points_in_collision(as_t, tensors.edges, scene.robot_radius).cpu().numpy()
         return ~usable | hits
@@ -182,10 +182,10 @@ class Planner:
     def warmup(self, scene: Scene) -> float:
         """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds."""
         t0 = time.perf_counter()
-        b = scene.bounds
-        result = self.plan(scene, (b.xmin, b.ymin), (b.xmax, b.ymax))
+        lower, upper = np.array(scene.bounds.lower), np.array(scene.bounds.upper)
+        start, goal = 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper  # inside: a map's rim is blocked
+        result = self.plan(scene, start, goal)
         if self.config.shortcut and not result.collision_free:  # compile the polish the plan skipped
-            start, goal = np.array(b.lower), np.array(b.upper)
             problem = self._problem_tensors(scene, start, goal)
             line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
             self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
@@ -218,7 +218,8 @@ class Planner:
     def _problem_tensors(self, scene: Scene, start: np.ndarray, goal: np.ndarray) -> PathTensors:
         capacity = self.config.edge_capacity or max(self._capacity, edge_capacity_for(scene.num_edges))
         self._capacity = capacity
-        st = scene.to_tensors(capacity, self.device, self.dtype, grid_samples=self.config.grid_samples)
+        st = scene.to_tensors(capacity, self.device, self.dtype, grid_samples=self.config.grid_samples,
+                              grid_capacity=self.config.grid_capacity)
         as_t = lambda a: torch.as_tensor(np.nan_to_num(a), dtype=self.dtype, device=self.device)  # noqa: E731
         return PathTensors(as_t(start), as_t(goal), st.edges, self._prediction(scene, capacity))
 

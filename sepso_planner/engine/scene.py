@@ -316,12 +316,12 @@ class Scene:
 
     def to_tensors(
         self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False,
-        grid_samples: int = 16,
+        grid_samples: int = 16, grid_capacity: int | None = None,
     ) -> SceneTensors:
         """Pad the rows (of the moving obstacles only, if ``moving_only``) to ``capacity`` on ``device``.
 
         The map, if any and not ``moving_only``, comes along as a clearance grid
-        sampled ``grid_samples`` times per path segment.
+        of ``grid_capacity`` cells sampled ``grid_samples`` times per path segment.
         """
         starts, ends, velocities, reach = self.edges(moving_only)
         e = len(starts)
@@ -332,7 +332,7 @@ class Scene:
         c[e:] = d[e:] = (self.bounds.xmin, self.bounds.ymin)
         valid = np.arange(capacity) < e
         as_t = lambda a: torch.as_tensor(a, dtype=dtype, device=device)  # noqa: E731
-        grid = None if moving_only or self.grid is None else self.grid.field(device, dtype, grid_samples)
+        grid = None if moving_only or self.grid is None else self.grid.field(device, dtype, grid_samples, grid_capacity)
         return SceneTensors(Edges(as_t(c), as_t(d), torch.as_tensor(valid, device=device), as_t(r), grid), e, as_t(v))
 
     def moved(self, dt: float) -> "Scene":

@@ -26,6 +26,7 @@ class PlanStatistics:
         self.stale_frames = 0
         self.engine_builds = 0
         self.warmup_s = 0.0
+        self.map_intake_ms = float("nan")  # how long the last map took to take in (NaN: none yet)
 
     def record(self, result: PlanResult) -> None:
         self.plans += 1
@@ -65,7 +66,7 @@ def diagnostic_array(stats: PlanStatistics, stamp, node_name: str) -> Diagnostic
     summary = stats.summary()
     level, message = _level(summary)
     values = {**summary, "plans": stats.plans, "invalid_messages": stats.invalid_messages, "stale_frames": stats.stale_frames,
-              "engine_builds": stats.engine_builds, "warmup_s": stats.warmup_s}
+              "engine_builds": stats.engine_builds, "warmup_s": stats.warmup_s, "map_intake_ms": stats.map_intake_ms}
     status = DiagnosticStatus(
         level=level, name=f"{node_name.lstrip('/')}: planning", message=message, hardware_id="sepso_planner",
         values=[KeyValue(key=k, value=f"{v:.6g}" if isinstance(v, float) else str(v)) for k, v in values.items()],

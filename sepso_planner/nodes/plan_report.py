@@ -36,6 +36,9 @@ class NodeStatus(enum.IntEnum):
     ENGINE_BUILT = 22  # an engine built on the worker thread is in use (or failed: see message)
     INACTIVE = 23  # configured (engines built) but not planning: after configure or deactivate
     UNCONFIGURED = 24  # no engines: after cleanup, or a configure that failed (the message says why)
+    MAP_READY = 25  # a map was taken in and is used from the next frame on (intake_ms, cells)
+    BAD_MAP = 26  # a map was refused (the message names the field); the last good one stays in use
+    NO_MAP = 27  # use_map is on and no map has been taken in yet: the frame is not planned (final)
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -82,8 +85,8 @@ def parse(text: str) -> dict:
 
 
 def is_final(doc: dict) -> bool:
-    """Whether the document closes a frame (a plan was made or refused), not a life-cycle notice."""
-    return doc["code"] < NodeStatus.WARMING_UP
+    """Whether the document closes a frame (a plan was made or refused), not a life-cycle or map notice."""
+    return doc["code"] < NodeStatus.WARMING_UP or doc["code"] == NodeStatus.NO_MAP
 
 
 __all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final"]

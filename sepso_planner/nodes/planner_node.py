@@ -2,6 +2,7 @@
 
 Topics (relative names):
   in  ``obstacles`` (std_msgs/String, sepso_msgs_json ObstacleArray),
+      ``map`` (nav_msgs/OccupancyGrid, transient-local; used with ``use_map``),
       ``start``, ``goal`` (geometry_msgs/PoseStamped; remap ``goal:=goal_pose``
       to take RViz's 2D Goal Pose tool);
   out ``plan`` (nav_msgs/Path, stamped with the obstacle frame's stamp),
@@ -18,9 +19,10 @@ from __future__ import annotations
 import gc
 from collections import deque
 
+import numpy as np
 import torch
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
 from nav_msgs.srv import GetPlan
 from rclpy.lifecycle import LifecycleNode, LifecycleState, TransitionCallbackReturn
 from rclpy.parameter import Parameter
@@ -32,6 +34,7 @@ from visualization_msgs.msg import MarkerArray
 from diagnostic_msgs.msg import DiagnosticArray
 
 import sepso_msgs_json
+from sepso_planner.engine.grid_map import GridMap
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import Scene
 
@@ -40,10 +43,11 @@ from . import planner_params as pp
 from .conversions import path_message, pose_is_finite, pose_xy, pose_yaw, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
 from .engine_pool import Built, EnginePool
+from .map_intake import Intake, MapIntake, MapSettings
 from .markers import plan_markers
 from .parameters import NamesUndeclared, accept, declare, refuse, values_after
 from .plan_report import NodeStatus
-from .qos import DIAGNOSTICS_QOS, INPUT_QOS, STATE_QOS
+from .qos import DIAGNOSTICS_QOS, INPUT_QOS, MAP_QOS, STATE_QOS
 from .spin import run_node
 
 # An obstacle frame stamped this much before the newest one is a clock reset (sim or bag restarted),
@@ -95,6 +99,11 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         self._forget_inputs()
         self._built: deque[Built] = deque()  # builds the worker finished, for the executor to take
         self._built_guard = self.create_guard_condition(self._take_built)
+        self._grid: GridMap | None = None  # the last good map, taken in
+        self._map_msg: OccupancyGrid | None = None  # the last map message, to take in again if its settings change
+        self._intakes: deque[Intake] = deque()  # maps the intake worker finished, for the executor to take
+        self._intake_guard = self.create_guard_condition(self._take_map)
+        self._map_intake = MapIntake(self._on_intake)
         self._pub_plan = self.create_lifecycle_publisher(Path, "plan", STATE_QOS)
         self._pub_markers = self.create_lifecycle_publisher(MarkerArray, "plan_markers", STATE_QOS)
         # Status and diagnostics speak in every state: they say what the node is doing, planning or not.
@@ -150,6 +159,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
             self.create_subscription(String, "obstacles", self._on_obstacles, INPUT_QOS),
             self.create_subscription(PoseStamped, "start", self._on_start, INPUT_QOS),
             self.create_subscription(PoseStamped, "goal", self._on_goal, INPUT_QOS),
+            self.create_subscription(OccupancyGrid, "map", self._on_map, MAP_QOS),
             self.create_service(GetPlan, "~/get_plan", self._on_get_plan),
             self.create_timer(self._p["diagnostics_period_s"], self._publish_diagnostics),
         ]
@@ -238,6 +248,8 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         names = {p.name for p in changes}
         if "torch_threads" in names:
             self._apply_threads()
+        if names & pp.MAP_INTAKE and self._map_msg is not None and self._pool is not None:
+            self._map_intake.submit(self._map_msg, self._map_settings())  # read the map again with them
         if self._pool is None:
             return
         if pp.needs_rebuild(before, self._p):
@@ -275,6 +287,52 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         waiting, self._waiting = self._waiting, None
         if waiting is not None and self._active and stamp_tuple(waiting.stamp) == self._newest:
             self._plan(waiting)
+
+    # -- the map ---------------------------------------------------------------
+
+    def _on_map(self, msg: OccupancyGrid) -> None:
+        """A new map replaces the old one once the intake worker has checked it and built its clearance grid."""
+        self._map_msg = msg
+        if not self._p["use_map"]:
+            self.get_logger().warning("a map arrived on 'map' but use_map is false: it is kept, not used", once=True)
+            return
+        self._map_intake.submit(msg, self._map_settings())
+
+    def _map_missing(self) -> tuple[NodeStatus, str] | None:
+        """Why a frame cannot be planned on the map ``use_map`` asks for (no map yet, or engines still without one)."""
+        if not self._p["use_map"]:
+            return None
+        if self._grid is None:
+            return NodeStatus.NO_MAP, "use_map is on and no map has been taken in yet"
+        if not self._pool.built_from["use_map"]:
+            return NodeStatus.REBUILDING, "use_map was switched on: engines with the map check are being built"
+        return None
+
+    def _map_settings(self) -> MapSettings:
+        engine = self._pool.base
+        return MapSettings(self._p["frame_id"], self._p["map_occupied_threshold"], self._p["map_unknown_is_occupied"],
+                           engine.device, engine.config.grid_samples, engine.config.grid_capacity)
+
+    def _on_intake(self, intake: Intake) -> None:
+        """From the intake worker: hand the result to the executor."""
+        self._intakes.append(intake)
+        self._intake_guard.trigger()
+
+    def _take_map(self) -> None:
+        """On the executor: use a map taken in, or report why it was refused (the last good one stays)."""
+        while self._intakes:
+            intake = self._intakes.popleft()
+            ms = round(intake.seconds * 1e3, 1)
+            self._stats.map_intake_ms = ms
+            if intake.error is not None:
+                self.get_logger().error(f"map refused after {ms} ms: {intake.error}")
+                self._status(NodeStatus.BAD_MAP, None, str(intake.error), field=intake.error.field, intake_ms=ms)
+                continue
+            self._grid, self._scene = intake.grid, None
+            h, w = intake.grid.shape
+            self.get_logger().info(f"map {w} x {h} cells at {intake.grid.resolution} m taken in, {ms} ms")
+            self._status(NodeStatus.MAP_READY, None, f"map {w} x {h} cells taken in", intake_ms=ms, cells=w * h,
+                         bounds=list(intake.grid.bounds.lower + intake.grid.bounds.upper))
 
     # -- inputs --------------------------------------------------------------
 
@@ -426,6 +484,10 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         if wrong:
             self._answer(NodeStatus.WRONG_FRAME, frame, f"{' and '.join(wrong)}, expected '{self._p['frame_id']}'")
             return
+        missing = self._map_missing()
+        if missing is not None:
+            self._answer(missing[0], frame, missing[1])
+            return
         scene = self._current_scene()
         engine = self._engine_for(scene, header)
         if engine is None:
@@ -477,6 +539,9 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         """The path for a GetPlan request; ``_Refused`` with the reason when there is none."""
         if self._scene_msg is None:
             raise _Refused("no obstacle message received yet")
+        missing = self._map_missing()
+        if missing is not None:
+            raise _Refused(missing[1])
         for name, pose in (("start", request.start), ("goal", request.goal)):
             problem = self._pose_problem(name, pose)
             if problem is not None:
@@ -499,11 +564,16 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         """The last good obstacle message as a Scene, converted once per message and parameter set.
 
         The clearance is the one the engines in use were compiled for: a new
-        ``robot_radius`` applies once its engines are built.
+        ``robot_radius`` applies once its engines are built.  With a map (and
+        engines built for one), the map is the scene's static part and its
+        area the planning bounds.
         """
-        key = (tuple(self._p["bounds"]), self._pool.built_from["robot_radius"])
+        grid = self._grid if self._pool.built_from["use_map"] else None
+        key = (tuple(self._p["bounds"]), self._pool.built_from["robot_radius"], id(grid))
         if self._scene is None or self._scene_key != key:
-            self._scene = sepso_msgs_json.to_scene(self._scene_msg, pp.bounds(self._p), key[1])
+            bounds = pp.bounds(self._p) if grid is None else grid.bounds
+            scene = sepso_msgs_json.to_scene(self._scene_msg, bounds, key[1])
+            self._scene = Scene(scene.obstacles, bounds, scene.robot_radius, scene.discs, grid)
             self._scene_key = key
         return self._scene
 
@@ -515,8 +585,9 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         self._pub_status.publish(String(data=plan_report.document(code, frame, message, **fields)))
 
     def destroy_node(self) -> None:
-        """Close inputs, service, timers and engines first, then the node itself."""
+        """Close inputs, service, timers, the map worker and engines first, then the node itself."""
         self._close_inputs()
+        self._map_intake.close()
         self._drop_engines()
         super().destroy_node()
 
@@ -527,8 +598,17 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
 def build_engine(values: dict, capacity: int) -> Planner:
     """A warmed-up engine for parameter values ``values`` and ``capacity`` edges (runs on the pool's thread)."""
     planner = Planner(pp.engine_config(values, capacity), pp.load_hyper(values))
-    planner.warmup(Scene((), pp.bounds(values), values["robot_radius"]))  # the radius is compiled in
+    bounds = pp.bounds(values)
+    grid = free_grid(bounds) if values["use_map"] else None  # compiles the map's check at its capacity
+    planner.warmup(Scene((), bounds, values["robot_radius"], grid=grid))  # the radius is compiled in
     return planner
+
+
+def free_grid(bounds) -> GridMap:
+    """A 16 x 16 free map over ``bounds``: enough for a warm-up plan inside its rim."""
+    side = 16
+    res = min(bounds.xmax - bounds.xmin, bounds.ymax - bounds.ymin) / side
+    return GridMap.from_values(np.zeros(side * side, dtype=np.int8), side, side, res, (bounds.xmin, bounds.ymin, 0.0))
 
 
 def apply_values(engine: Planner, values: dict) -> None:

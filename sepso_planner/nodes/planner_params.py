@@ -52,7 +52,12 @@ PARAMS = (
     ParamSpec("edge_capacities", [32, 256, 1024], "Edge capacities compiled at start-up, smallest first (the node is ready once it is); others are built on a worker thread when a scene needs them"),
     ParamSpec("max_edges", 1024, "A scene with more obstacle edges is refused (TOO_MANY_EDGES): what one frame may cost", (1, 1 << 20)),
     ParamSpec("hyperparams_file", "", f"Hyper-parameter YAML: a path or a shipped set name (empty: {DEFAULT_HYPERPARAMS})"),
-    ParamSpec("bounds", [0.05, 0.05, 3.60, 3.60], "Planning area [xmin, ymin, xmax, ymax] in frame_id, metres"),
+    ParamSpec("bounds", [0.05, 0.05, 3.60, 3.60], "Planning area [xmin, ymin, xmax, ymax] in frame_id, metres (with use_map: the map's area)"),
+    ParamSpec("use_map", False, "Plan on the OccupancyGrid from 'map' as the static part of every scene; until one is taken in, frames get NO_MAP"),
+    ParamSpec("map_cell_capacity", 1 << 21, "Cells of the largest map the engines take (compiled; a larger map is refused as BAD_MAP)", (1024, 1 << 24)),
+    ParamSpec("map_samples", 16, "Clearance samples per path segment on the map (compiled)", (2, 256)),
+    ParamSpec("map_occupied_threshold", 65, "Map cells with at least this occupancy (0-100) are obstacles", (1, 100)),
+    ParamSpec("map_unknown_is_occupied", True, "Unknown map cells (-1) are obstacles"),
     ParamSpec("frame_id", "map", "Frame the obstacles, start and goal must be in; the plan is published in it"),
     ParamSpec("plan_rate_hz", 0.0, "0: plan on every new obstacle frame; > 0: plan on a timer at this rate", (0.0, 1000.0)),
     ParamSpec("sync_timeout_s", 0.05, "How long a frame waits for its start and goal (same stamp) before planning anyway", (0.0, 10.0)),
@@ -67,7 +72,9 @@ PARAMS = (
 # So do the robot radius (a compiled constant: as a tensor it slowed the contact kernel 2.2x) and
 # switching prediction on or off; every other parameter applies to the engines in use.
 COMPILED = ("groups", "particles", "waypoints", "device", "compile", "refine_rounds", "polish_group_bests")
-REBUILD = set(COMPILED) | {"edge_capacities", "robot_radius"}
+REBUILD = set(COMPILED) | {"edge_capacities", "robot_radius", "use_map", "map_cell_capacity", "map_samples"}
+COMPILED_MAP = ("grid_samples", "grid_capacity")  # their engine-config names
+MAP_INTAKE = {"frame_id", "map_occupied_threshold", "map_unknown_is_occupied", "use_map"}  # the map is read again
 MAX_CAPACITY = 1 << 20
 
 
@@ -84,7 +91,7 @@ def ladder(values: dict) -> list[int]:
 
 def applied_config(engine: PlannerConfig, values: dict) -> PlannerConfig:
     """``values`` as a config for an engine already built as ``engine``: its compiled settings stay."""
-    keep = {name: getattr(engine, name) for name in COMPILED}
+    keep = {name: getattr(engine, name) for name in COMPILED + COMPILED_MAP}
     if engine.predicts != (values["prediction_horizon_s"] > 0):  # on/off changes the compiled step
         keep["prediction_horizon_s"] = engine.prediction_horizon_s
     return engine_config(values, engine.edge_capacity).with_changes(**keep)
@@ -102,7 +109,8 @@ def engine_config(values: dict, capacity: int | None = None) -> PlannerConfig:
         polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
         edge_capacity=capacity, prediction_horizon_s=values["prediction_horizon_s"],
         prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
-        prediction_spread=values["prediction_spread"],
+        prediction_spread=values["prediction_spread"], grid_samples=values["map_samples"],
+        grid_capacity=values["map_cell_capacity"] if values["use_map"] else None,
     )
 
 

@@ -30,3 +30,11 @@ INPUT_QOS = QoSProfile(
 
 # /diagnostics is an aggregate topic with many publishers; keep a few.
 DIAGNOSTICS_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+# The map, as map_server and slam_toolbox publish it: one latched message a late subscriber still gets.
+MAP_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=1,
+    reliability=ReliabilityPolicy.RELIABLE,
+    durability=DurabilityPolicy.TRANSIENT_LOCAL,
+)
