@@ -9,6 +9,12 @@ the "random velocity changes" motion mode, seeded.  Start and goal move by
 ``velocity·dt``; a coordinate that leaves the search bounds is clamped back to
 the bound and its velocity component flips.  Stepping the shipped ``paper``
 scenario with ``dt = 1 s`` reproduces the authors' first 100 frames.
+
+On a scenario with an occupancy map, moving things also bounce off the
+occupied cells and off each other: a step that would bring an obstacle's
+bounding disc (centroid, farthest vertex; a disc is its own) closer to an
+occupied cell than its radius, or into another moving thing's bounding disc,
+is taken back and that thing's velocity reversed.
 """
 
 from __future__ import annotations
@@ -54,6 +60,7 @@ class DynamicScene:
         self._disc_static = np.array([d.static for d in discs], dtype=bool)
         speeds = np.linalg.norm(np.concatenate([self._velocity, self._disc_velocity]), axis=1)
         self._max_speed = float(speeds.max(initial=0.0))
+        self._grid = scenario.grid  # GridMap or None
         self.start = _Point(np.array(scenario.start.position), np.array(scenario.start.velocity))
         self.goal = _Point(np.array(scenario.goal.position), np.array(scenario.goal.velocity))
 
@@ -61,6 +68,7 @@ class DynamicScene:
         """Advance the scene by ``dt`` seconds (default: the scenario's frame_dt)."""
         dt = self.scenario.frame_dt if dt is None else float(dt)
         lim = self.scenario.obstacle_limits
+        before = self._grid is not None and ([p.copy() for p in self._polygons], self._disc_centre.copy())
         if self.velocity_change_rate > 0.0:
             self._change_velocities(dt)
         lo = np.array([lim.xmin, lim.ymin]) - _LIMIT_MARGIN
@@ -72,10 +80,38 @@ class DynamicScene:
             left = ((poly < lo) | (poly > hi)).any(axis=0)  # (2,) per axis
             self._velocity[i, left] *= -1
         self._step_discs(dt, lo, hi)
+        if self._grid is not None:
+            self._bounce_off_the_map(before)
         for point in (self.start, self.goal):
             _slide(point, dt, self.scenario.search_bounds)
         self.time += dt
         self.frame += 1
+
+    def _bounding_discs(self) -> tuple[np.ndarray, np.ndarray]:
+        """Centres ``(O + K, 2)`` and radii ``(O + K,)`` of every obstacle's bounding disc, then every disc."""
+        centres = [poly.mean(axis=0) for poly in self._polygons]
+        radii = [np.linalg.norm(poly - c, axis=1).max() for poly, c in zip(self._polygons, centres)]
+        return (np.concatenate([np.reshape(centres, (-1, 2)), self._disc_centre]),
+                np.concatenate([radii, self._disc_radius]))
+
+    def _bounce_off_the_map(self, before) -> None:
+        """Take back the step of every moving thing that now touches occupied cells or another's disc."""
+        centres, radii = self._bounding_discs()
+        moving = ~np.concatenate([self._static, self._disc_static])
+        cells = [self._grid.cell_of(x, y) for x, y in centres]
+        blocked = np.array([c is None or self._grid.clearance[c] < r for c, r in zip(cells, radii)], dtype=bool)
+        gap = np.linalg.norm(centres[:, None] - centres[None], axis=-1) - (radii[:, None] + radii[None])  # (T, T)
+        np.fill_diagonal(gap, np.inf)
+        crowded = (gap < 0).any(axis=1)
+        undo = moving & (blocked | crowded)
+        polygons, disc_centres = before
+        n = len(self._polygons)
+        for i in np.flatnonzero(undo[:n]):
+            self._polygons[i] = polygons[i]
+            self._velocity[i] *= -1
+        back = undo[n:]
+        self._disc_centre[back] = disc_centres[back]
+        self._disc_velocity[back] *= -1
 
     def _step_discs(self, dt: float, lo: np.ndarray, hi: np.ndarray) -> None:
         """Move every moving disc; a velocity component flips when its rim has left the limits on that axis."""

@@ -8,8 +8,9 @@ a default.  ``to_yaml`` writes a scenario back in the shipped files' layout.
 
 from __future__ import annotations
 
+import functools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
@@ -18,9 +19,12 @@ import yaml
 from sepso_planner.engine.scene import Bounds, Disc, Obstacle
 from sepso_planner.engine.shipped import SOURCE_CONFIG, shipped_file
 
+from .map_file import load_map_yaml, occupancy_values, shipped_map
+
 SCENARIO_DIR = SOURCE_CONFIG / "scenarios"
 
-SCENARIO_FIELDS = ("name", "frame_dt", "map", "search_bounds", "obstacle_limits", "start", "goal", "obstacles", "discs")
+SCENARIO_FIELDS = ("name", "frame_dt", "occupancy_map", "map", "search_bounds", "obstacle_limits", "start", "goal",
+                   "obstacles", "discs")
 BOUNDS_FIELDS = ("xmin", "ymin", "xmax", "ymax")
 POINT_FIELDS = ("position", "velocity")
 OBSTACLE_FIELDS = ("id", "static", "velocity", "polygon")
@@ -48,6 +52,13 @@ class Scenario:
     obstacles: tuple[Obstacle, ...]
     frame_dt: float = 1.0  # seconds of motion per paper frame
     discs: tuple[Disc, ...] = ()  # people and other round things; they bounce off obstacle_limits too
+    occupancy_map: str = ""  # a map YAML (map_server's format): a shipped name or a path, as the file gave it
+    occupancy: object = field(default=None, compare=False, repr=False)  # its sepso_sim.map_file.OccupancyValues
+
+    @functools.cached_property
+    def grid(self):
+        """The occupancy map as the planner reads it by default (GridMap), or None."""
+        return None if self.occupancy is None else self.occupancy.grid_map()
 
 
 def _check_fields(data: Mapping, allowed: tuple[str, ...], where: str) -> None:
@@ -141,10 +152,12 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
         if not isinstance(doc, Mapping) or not isinstance(doc.get("scenario"), Mapping):
             raise ValueError("expected a top-level 'scenario' mapping")
         s = doc["scenario"]
+        _check_fields(s, SCENARIO_FIELDS, "scenario")
+        occupancy = _occupancy(s.get("occupancy_map"), source)
+        s = {**s, "map": s.get("map", _bounds_dict(occupancy))} if occupancy is not None else s
         for key in ("map", "start", "goal", "obstacles"):
             if key not in s:
                 raise ValueError(f"scenario.{key}: missing")
-        _check_fields(s, SCENARIO_FIELDS, "scenario")
         map_bounds = _bounds(s["map"], "scenario.map")
         if not isinstance(s["obstacles"], list):
             raise ValueError("scenario.obstacles: expected a list")
@@ -169,14 +182,62 @@ def parse(doc, source: str = "<scenario>") -> Scenario:
             obstacles=obstacles,
             frame_dt=frame_dt,
             discs=discs,
+            occupancy_map=str(s.get("occupancy_map", "")),
+            occupancy=occupancy,
         )
         for name, p in (("start", scenario.start), ("goal", scenario.goal)):
             if not search.contains(*p.position):
                 raise ValueError(f"scenario.{name}.position: {p.position} is outside search_bounds")
         _check_moving_inside(scenario)
+        _check_clear_of_the_map(scenario)
         return scenario
     except ValueError as exc:
         raise ValueError(f"{source}: {exc}") from exc
+
+
+def _occupancy(value, source: str):
+    """The occupancy values of ``occupancy_map`` (a shipped map name, or a path relative to the scenario file)."""
+    if value is None:
+        return None
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"scenario.occupancy_map: expected a map name or a YAML path, got {value!r}")
+    path = Path(value)
+    if not path.suffix:
+        try:
+            path = shipped_map(value)
+        except FileNotFoundError as exc:
+            raise ValueError(f"scenario.occupancy_map: {exc}") from exc
+    elif not path.is_absolute():
+        path = Path(source).parent / path
+    try:
+        return occupancy_values(load_map_yaml(path))
+    except ValueError as exc:
+        raise ValueError(f"scenario.occupancy_map: {exc}") from exc
+
+
+def _check_clear_of_the_map(scenario: Scenario) -> None:
+    """On a map, start, goal, every obstacle's vertices and every disc's centre start on free cells."""
+    grid = scenario.grid
+    if grid is None:
+        return
+    def free(x, y):
+        cell = grid.cell_of(x, y)
+        return cell is not None and not grid.occupied[cell]
+    for name in ("start", "goal"):
+        if not free(*getattr(scenario, name).position):
+            raise ValueError(f"scenario.{name}.position: on an occupied or unknown map cell")
+    for i, o in enumerate(scenario.obstacles):
+        if not all(free(x, y) for x, y in o.polygon):
+            raise ValueError(f"scenario.obstacles[{i}]: {o.id!r} starts on occupied map cells")
+    for i, d in enumerate(scenario.discs):
+        cell = grid.cell_of(*d.center)
+        if cell is None or grid.clearance[cell] < d.radius:
+            raise ValueError(f"scenario.discs[{i}]: {d.id!r} starts overlapping occupied map cells")
+
+
+def _bounds_dict(occupancy) -> dict:
+    b = occupancy.grid_map().bounds
+    return {"xmin": b.xmin, "ymin": b.ymin, "xmax": b.xmax, "ymax": b.ymax}
 
 
 def _check_moving_inside(scenario: Scenario) -> None:
@@ -204,6 +265,8 @@ def to_yaml(scenario: Scenario, comment: str = "") -> str:
               "goal": point(scenario.goal)}
     lines = [f"# {line}".rstrip() for line in comment.splitlines()]
     lines += ["scenario:", f"  name: {_flow(scenario.name)}", f"  frame_dt: {_flow(scenario.frame_dt)}"]
+    if scenario.occupancy_map:
+        lines.append(f"  occupancy_map: {_flow(scenario.occupancy_map)}")
     lines += [f"  {key}: {_flow(value)}" for key, value in fields.items()]
     lines.append("  obstacles:")
     lines += [

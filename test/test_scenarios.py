@@ -53,7 +53,8 @@ def is_convex(p: Polygon) -> bool:
 
 
 def test_every_shipped_scenario_is_listed_here():
-    assert sorted(p.stem for p in scenario.SCENARIO_DIR.glob("*.yaml")) == sorted(SHIPPED)
+    on_maps = {"depot", "warehouse"}  # test_map_scenarios.py checks these
+    assert sorted(p.stem for p in scenario.SCENARIO_DIR.glob("*.yaml")) == sorted(set(SHIPPED) | on_maps)
 
 
 @pytest.mark.parametrize("name", SHIPPED)

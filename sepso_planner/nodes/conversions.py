@@ -7,7 +7,7 @@ import math
 import numpy as np
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
 from std_msgs.msg import Header
 
 
@@ -84,3 +84,14 @@ def stamp_tuple(stamp: Time) -> tuple[int, int]:
 
 def stamp_seconds(stamp: Time) -> float:
     return stamp.sec + stamp.nanosec * 1e-9
+
+
+def occupancy_grid(values: np.ndarray, width: int, height: int, resolution: float, origin, header: Header) -> OccupancyGrid:
+    """The ``nav_msgs/OccupancyGrid`` of row-major ``values`` (row 0 at ``origin`` = (x, y, yaw)), as map_server sends it."""
+    msg = OccupancyGrid(header=header)
+    msg.info.map_load_time = header.stamp
+    msg.info.width, msg.info.height, msg.info.resolution = int(width), int(height), float(resolution)
+    msg.info.origin.position.x, msg.info.origin.position.y = float(origin[0]), float(origin[1])
+    msg.info.origin.orientation.z, msg.info.origin.orientation.w = math.sin(origin[2] / 2), math.cos(origin[2] / 2)
+    msg.data = np.asarray(values, dtype=np.int8).tobytes()
+    return msg

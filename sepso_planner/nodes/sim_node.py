@@ -3,7 +3,8 @@
 Topics (relative, so they follow the node's namespace and remappings):
   out ``obstacles`` (std_msgs/String, sepso_msgs_json ObstacleArray),
       ``obstacle_markers`` (visualization_msgs/MarkerArray, while subscribed),
-      ``start``, ``goal`` (geometry_msgs/PoseStamped);
+      ``start``, ``goal`` (geometry_msgs/PoseStamped),
+      ``map`` (nav_msgs/OccupancyGrid, transient-local, once per scenario that has an occupancy map);
   in  (only with ``lockstep`` or ``follow_plan``)
       ``plan`` (nav_msgs/Path): in lockstep mode the next frame waits for it,
       with ``follow_plan`` the start drives along it;
@@ -16,7 +17,7 @@ scene by ``time_scale / rate_hz`` seconds.
 from __future__ import annotations
 
 import numpy as np
-from nav_msgs.msg import Path
+from nav_msgs.msg import OccupancyGrid, Path
 from geometry_msgs.msg import PoseStamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -29,10 +30,10 @@ from sepso_sim.dynamic_scene import DynamicScene
 from sepso_sim.follow import advance_along
 
 from . import plan_report
-from .conversions import path_points, pose_stamped, stamp_tuple
+from .conversions import occupancy_grid, path_points, pose_stamped, stamp_tuple
 from .markers import obstacle_markers
 from .parameters import NamesUndeclared, ParamSpec, accept, check_frame_id, declare, refuse, values_after
-from .qos import STATE_QOS
+from .qos import MAP_QOS, STATE_QOS
 from .spin import run_node
 
 PARAMS = (
@@ -65,6 +66,8 @@ class SimNode(NamesUndeclared, Node):
         self._pub_markers = self.create_publisher(MarkerArray, "obstacle_markers", STATE_QOS)
         self._pub_start = self.create_publisher(PoseStamped, "start", STATE_QOS)
         self._pub_goal = self.create_publisher(PoseStamped, "goal", STATE_QOS)
+        self._pub_map = self.create_publisher(OccupancyGrid, "map", MAP_QOS)
+        self._publish_map()
         self._plan_subscriptions = ()
         self._listen_to_planner()
         self.add_on_set_parameters_callback(self._validate)
@@ -108,6 +111,7 @@ class SimNode(NamesUndeclared, Node):
         names = {p.name for p in changes}
         if names & self.SCENE_PARAMETERS:
             self._sim = DynamicScene(self._load(self._p))
+            self._publish_map()
             self._frame_header = None
         if "rate_hz" in names:
             self._timer.cancel()
@@ -210,6 +214,15 @@ class SimNode(NamesUndeclared, Node):
         self._pub_obstacles.publish(obstacles)
         if self._pub_markers.get_subscription_count() > 0:
             self._pub_markers.publish(obstacle_markers(prepared.obstacles, header, prepared.discs))
+
+    def _publish_map(self) -> None:
+        """The scenario's occupancy map, latched (transient-local) as map_server publishes it; nothing without one."""
+        ov = self._sim.scenario.occupancy
+        if ov is None:
+            return
+        header = Header(stamp=self.get_clock().now().to_msg(), frame_id=self._p["frame_id"])
+        self._pub_map.publish(occupancy_grid(ov.values, ov.width, ov.height, ov.resolution, ov.origin, header))
+        self.get_logger().info(f"published the map {self._sim.scenario.occupancy_map!r}: {ov.width} x {ov.height} cells")
 
     def _obstacle_msgs(self) -> tuple[tuple[sepso_msgs_json.ObstacleMsg, ...], tuple[sepso_msgs_json.DiscMsg, ...]]:
         """The current polygons and discs as messages; ``prepare`` checks each, so they are not checked here first."""
