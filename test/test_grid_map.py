@@ -144,3 +144,44 @@ def test_a_start_in_a_wall_is_refused():
     result = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path"))).plan(
         Scene((), grid.bounds, 0.1, grid=grid), (3.0, 1.0), (5.0, 1.0))
     assert result.status.name == "START_IN_COLLISION"
+
+
+def maze_map():
+    """A 6 x 4 m room at 5 cm with two staggered walls: the way from left to right snakes up, then down."""
+    values = np.zeros((80, 120), dtype=np.int8)
+    values[:64, 38:42] = 100  # open above y = 3.2
+    values[16:, 78:82] = 100  # open below y = 0.8
+    values[[0, -1], :] = values[:, [0, -1]] = 100
+    return GridMap.from_values(values.reshape(-1), 120, 80, 0.05, (0.0, 0.0, 0.0))
+
+
+def test_a_grid_route_snakes_through_the_gaps_and_keeps_the_radius():
+    from sepso_planner.engine.grid_route import route
+
+    grid = maze_map()
+    points = route(grid, (0.6, 1.0), (5.4, 3.0), 0.15, 16)
+    assert points.shape == (16, 2)
+    assert points[:, 1].max() > 3.2 and points[:, 1].min() < 0.8  # over the first wall, under the second
+    cells = [grid.cell_of(x, y) for x, y in points]
+    assert all(c is not None and grid.clearance[c] > 0.15 for c in cells)
+
+
+def test_no_grid_route_into_a_closed_room():
+    from sepso_planner.engine.grid_route import route
+
+    values = np.zeros((40, 40), dtype=np.int8)
+    values[10:30, 10] = values[10:30, 29] = values[10, 10:30] = values[29, 10:30] = 100
+    grid = GridMap.from_values(values.reshape(-1), 40, 40, 0.1, (0.0, 0.0, 0.0))
+    assert route(grid, (0.5, 0.5), (2.0, 2.0), 0.05, 8) is None
+
+
+def test_on_a_maze_the_planner_starts_from_the_grid_route_and_finds_the_snaking_path():
+    grid = maze_map()
+    scene = Scene((), grid.bounds, 0.1, grid=grid)
+    cfg = PlannerConfig(groups=8, particles=40, waypoints=12, compile=False, seed=2)
+    planner = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    result = planner.plan(scene, (0.6, 1.0), (5.4, 3.0))
+    assert result.ok and result.collision_free
+    assert occupied_shape(grid).distance(LineString(result.waypoints)) > scene.robot_radius
+    moved = planner.plan(scene, (0.6, 1.0), (3.0, 2.0))  # the goal jumps between the walls: a new route
+    assert moved.ok and moved.collision_free and moved.waypoints[:, 1].max() > 3.2 - scene.robot_radius

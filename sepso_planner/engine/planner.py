@@ -32,6 +32,7 @@ from . import swarm
 from .compiling import compile_static
 from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
+from .grid_route import route
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty
 from .scene import Scene, edge_capacity_for
@@ -40,6 +41,7 @@ from .status import PlanResult, PlanStatus, StopReason
 
 
 RECOMPILE_LIMIT = 64  # compiled variants per function that a process of engines may need
+GOAL_JUMP_M = 0.5  # on a map, a goal that moved further than this since the last plan gets a fresh grid route
 
 
 class FreeBest(NamedTuple):
@@ -95,6 +97,7 @@ class Planner:
         self._iteration = step
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
+        self._prior_goal: np.ndarray | None = None  # (2,) the goal the previous path led to
         self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
         self._scalars: dict[str, tuple[float, torch.Tensor]] = {}  # role -> (value, () tensor holding it)
 
@@ -106,7 +109,7 @@ class Planner:
     def take_memory(self, other: "Planner") -> None:
         """Continue ``other``'s stream: its previous path (PI) and its last finish time (the time budget)."""
         if other.config.waypoints == self.config.waypoints:
-            self._prior = other._prior
+            self._prior, self._prior_goal = other._prior, other._prior_goal
         self._finish_s = other._finish_s
 
     @contextlib.contextmanager
@@ -117,13 +120,13 @@ class Planner:
         path, finish time and random numbers are as they were, so its next plan
         is the one it would have made anyway.
         """
-        saved = self._prior, self._finish_s, self._generator.get_state()
+        saved = self._prior, self._prior_goal, self._finish_s, self._generator.get_state()
         self._prior = None
         try:
             yield self
         finally:
-            self._prior, self._finish_s = saved[0], saved[1]
-            self._generator.set_state(saved[2])
+            self._prior, self._prior_goal, self._finish_s = saved[:3]
+            self._generator.set_state(saved[3])
 
     def blocked(self, scene: Scene, points) -> np.ndarray:
         """For each point ``(K, 2)``: True if it is not finite, outside the bounds, or within the radius of an obstacle.
@@ -202,6 +205,9 @@ class Planner:
         rejection = self._check_request(scene, problem, start, goal)
         if rejection is not None:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=time.perf_counter() - t0)
+        if scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius):
+            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints)
+        self._prior_goal = goal
         lower, upper = self._search_box(scene)
         params = swarm.group_params(self.hyper, lower, upper)
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
@@ -248,6 +254,14 @@ class Planner:
         if hits[1]:
             return PlanStatus.GOAL_IN_COLLISION, f"goal {goal.tolist()} is inside or too close to an obstacle"
         return None
+
+    def _needs_route(self, problem: PathTensors, start: np.ndarray, goal: np.ndarray, radius: float) -> bool:
+        """Whether PI should start from a grid route: no previous path, the goal jumped, or the path is now blocked."""
+        if self._prior is None or self._prior_goal is None or np.linalg.norm(goal - self._prior_goal) > GOAL_JUMP_M:
+            return True
+        path = np.concatenate([start[None], self._prior, goal[None]])  # (W + 2, 2)
+        as_t = torch.as_tensor(path, dtype=self.dtype, device=self.device)[None]
+        return bool(contact_count(as_t, problem.edges, radius)[0] > 0)  # eager: one path, any edge count
 
     def _search_box(self, scene: Scene) -> tuple[torch.Tensor, torch.Tensor]:
         """Lower and upper bounds ``(D,)``: the x block then the y block."""
