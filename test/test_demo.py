@@ -27,8 +27,9 @@ def test_a_short_demo_prints_frames_and_a_summary_and_writes_pictures(tmp_path):
     assert_bag_has_every_topic(out / "run.mcap")
 
 
-def assert_bag_has_every_topic(path):
-    """The MCAP bag decodes with mcap-ros2-support (independent of the recorder) and holds each topic's type."""
+def assert_bag_has_every_topic(path, on_map=False):
+    """The MCAP bag decodes with mcap-ros2-support (independent of the recorder) and holds each topic's type;
+    the map only comes on a scenario with one."""
     from mcap.reader import make_reader
     from mcap_ros2.decoder import DecoderFactory
 
@@ -43,7 +44,7 @@ def assert_bag_has_every_topic(path):
         seen = {}
         for schema, channel, message, decoded in reader.iter_decoded_messages():
             seen.setdefault(channel.topic, decoded)
-    assert set(seen) == set(TOPICS)  # every topic carried at least one message
+    assert set(seen) == set(TOPICS) - (set() if on_map else {"/map"})  # every topic carried at least one message
     assert len(seen["/plan"].poses) >= 2 and seen["/plan"].header.frame_id == "map"
     assert json.loads(seen["/obstacles"].data)["schema"] == "sepso_msgs_json/ObstacleArray"
     assert seen["/obstacle_markers"].markers and seen["/start"].header.frame_id == "map"
@@ -79,3 +80,18 @@ def test_a_record_keeps_the_obstacle_text_and_decodes_it_when_read():
     assert record.obstacles == (square,)
     unposed = FrameRecord((3, 5), obstacles_json=text, status={"path_published": False}, poses_recorded=False)
     assert unposed.complete  # a recorder told not to record start and goal does not wait for them
+
+
+def test_the_demo_on_a_map_plans_clear_of_its_walls_and_draws_it(tmp_path):
+    out = tmp_path / "depot"
+    proc = subprocess.run(
+        [sys.executable, "-m", "sepso_planner.demo.cli", "--scenario", "depot", "--frames", "3", "--no-compile",
+         "--device", "cpu", "--out", str(out)],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    lines = [line for line in proc.stdout.splitlines() if line.startswith("frame ")]
+    assert len(lines) == 3 and all("OK" in line and "free True" in line for line in lines)  # shapely, walls included
+    assert "frames truly collision-free (shapely)  3" in proc.stdout
+    assert Image.open(out / "snapshots.png").size[0] > 600
+    assert_bag_has_every_topic(out / "run.mcap", on_map=True)

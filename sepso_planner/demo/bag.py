@@ -18,6 +18,8 @@ from ament_index_python.packages import get_package_share_directory
 from mcap.writer import Writer
 from rclpy.node import Node
 
+from sepso_planner.nodes.qos import MAP_QOS
+
 from .recorder import RECORD_QOS, STATUS_QOS, arrival_ns
 
 # What a demo run publishes, by topic (absolute: the nodes run in the root namespace).
@@ -29,6 +31,7 @@ TOPICS = {
     "/plan_status": "std_msgs/msg/String",
     "/plan_markers": "visualization_msgs/msg/MarkerArray",
     "/obstacle_markers": "visualization_msgs/msg/MarkerArray",
+    "/map": "nav_msgs/msg/OccupancyGrid",  # on scenarios with an occupancy map, once (latched)
 }
 BUILTIN_TYPES = {"bool", "byte", "char", "float32", "float64", "int8", "uint8", "int16", "uint16", "int32",
                  "uint32", "int64", "uint64", "string", "wstring"}
@@ -91,7 +94,7 @@ class BagRecorder(Node):
             schema = self._writer.register_schema(name=type_name, encoding="ros2msg",
                                                   data=message_definition(type_name).encode())
             channel = self._writer.register_channel(topic=topic, message_encoding="cdr", schema_id=schema)
-            qos = STATUS_QOS if topic == "/plan_status" else RECORD_QOS
+            qos = STATUS_QOS if topic == "/plan_status" else MAP_QOS if topic == "/map" else RECORD_QOS
             self.create_subscription(message_class(type_name), topic, self._writing(channel), qos, raw=True)
 
     def _writing(self, channel: int):

@@ -17,11 +17,14 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+from sepso_planner.engine.grid_map import cell_capacity_for
 from sepso_sim import scenario as scenario_io
 
 from . import processes
+from .shapely_check import occupied_cells
 
 DEFAULT_RATE_HZ = 10.0
+MAP_WAYPOINTS = 16  # a path through a building bends more often than one across the paper's 3.66 m
 
 
 def parse_args(argv=None) -> argparse.Namespace:
@@ -35,7 +38,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help="scene seconds per frame (default: the scenario's frame_dt, 1 s for paper)")
     p.add_argument("--device", default="auto", help="planner device: auto, cpu, cuda (default auto)")
     p.add_argument("--no-compile", action="store_true", help="plan eagerly (no warm-up, slower plans)")
-    p.add_argument("--robot-radius", type=float, default=0.0, help="clearance in metres (default 0)")
+    p.add_argument("--robot-radius", type=float, default=None,
+                   help="clearance in metres (default: 0, the paper's, on the paper's scenes; the node's on a map)")
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default demo_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG and GIF")
     p.add_argument("--no-bag", action="store_true", help="do not record <out>/run.mcap")
@@ -50,22 +54,26 @@ def node_overrides(args, scenario) -> dict[str, dict]:
     """Parameters that differ from config/{sim,planner}.yaml for this run."""
     frame_dt = scenario.frame_dt if args.frame_dt is None else args.frame_dt
     b = scenario.search_bounds
+    planner = {"bounds": [b.xmin, b.ymin, b.xmax, b.ymax], "device": args.device, "compile": not args.no_compile}
+    if args.robot_radius is not None:
+        planner["robot_radius"] = args.robot_radius
+    if scenario.grid is not None:  # the map comes over DDS; the engines are built for its size
+        planner.update(use_map=True, waypoints=MAP_WAYPOINTS, map_cell_capacity=cell_capacity_for(scenario.grid.occupied.size))
     return {
         "sim": {"scenario": args.scenario, "lockstep": not args.free_running, "rate_hz": args.rate_hz,
                 "time_scale": frame_dt * args.rate_hz},
-        "planner": {"bounds": [b.xmin, b.ymin, b.xmax, b.ymax], "device": args.device,
-                    "compile": not args.no_compile, "robot_radius": args.robot_radius},
+        "planner": planner,
     }
 
 
-def record_run(args, bounds, nodes) -> tuple[list, float]:
+def record_run(args, nodes, radius: float, walls=None) -> tuple[list, float]:
     """Spin a recorder (and the bag) until ``args.frames`` frames are planned (or time is up); a line per frame."""
     from rclpy.executors import SingleThreadedExecutor
 
     from .recorder import FrameRecorder
     from .summary import frame_line
 
-    recorder = FrameRecorder(lambda r: print(frame_line(len(recorder.completed) - 1, r, args.robot_radius), flush=True))
+    recorder = FrameRecorder(lambda r: print(frame_line(len(recorder.completed) - 1, r, radius, walls), flush=True))
     executor = SingleThreadedExecutor()
     executor.add_node(recorder)
     bag = None
@@ -99,15 +107,15 @@ def record_run(args, bounds, nodes) -> tuple[list, float]:
     return sorted(recorder.completed, key=lambda r: r.stamp)[: args.frames], wall
 
 
-def write_outputs(args, records, bounds) -> None:
+def write_outputs(args, records, bounds, grid=None) -> None:
     from .figures import animation, snapshots
 
     frames = [{**asdict(r), "path": None if r.path is None else r.path.tolist(),
                "obstacles": [asdict(o) for o in r.obstacles]} for r in records]
     (args.out / "frames.json").write_text(json.dumps(frames, default=list))
     if not args.no_figures and records:
-        print(f"wrote {snapshots(records, bounds, args.out / 'snapshots.png')}")
-        print(f"wrote {animation(records, bounds, args.out / 'run.gif')}")
+        print(f"wrote {snapshots(records, bounds, args.out / 'snapshots.png', grid=grid)}")
+        print(f"wrote {animation(records, bounds, args.out / 'run.gif', grid=grid)}")
 
 
 def main(argv=None) -> int:
@@ -119,7 +127,10 @@ def main(argv=None) -> int:
         return 2
     domain = int(os.environ.get("ROS_DOMAIN_ID") or processes.unique_domain_id())
     os.environ.update(processes.node_environment(domain))
-    params = processes.write_params_file(args.out / "params.yaml", node_overrides(args, scenario))
+    grid = scenario.grid
+    params = processes.write_params_file(args.out / "params.yaml", node_overrides(args, scenario), paper=grid is None)
+    radius = processes.planner_parameter(params, "robot_radius")  # what the planner keeps clear, for the check
+    walls = None if grid is None else occupied_cells(grid)
     b = scenario.search_bounds
     bounds = (b.xmin, b.ymin, b.xmax, b.ymax)
     print(f"demo: scenario {scenario.name}, {len(scenario.obstacles)} obstacles, ROS_DOMAIN_ID={domain}, params {params}")
@@ -130,15 +141,15 @@ def main(argv=None) -> int:
     rclpy.init(args=[])
     try:
         with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
-            records, wall = record_run(args, bounds, nodes)
+            records, wall = record_run(args, nodes, radius, walls)
             codes = nodes.stop()
     except (KeyboardInterrupt, RuntimeError) as exc:
         print(f"demo: stopped: {exc}", file=sys.stderr)
         return 1
     finally:
         rclpy.try_shutdown()
-    print(format_summary(summarise(records, wall, args.robot_radius)))
-    write_outputs(args, records, bounds)
+    print(format_summary(summarise(records, wall, radius, walls)))
+    write_outputs(args, records, bounds, grid)
     bad = {n: c for n, c in codes.items() if c != 0}
     if bad:
         print(f"demo: nodes exited with {bad}; logs in {args.out / 'logs'}", file=sys.stderr)

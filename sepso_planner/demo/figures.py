@@ -25,10 +25,14 @@ def _velocity_arrow(ax, origin, velocity) -> None:
                 arrowprops={"arrowstyle": "->", "color": "k", "lw": 1.2})
 
 
-def draw_frame(ax, record: FrameRecord, bounds: Sequence[float], title: str = "") -> None:
-    """Obstacles with velocity arrows, start, goal and the path of one frame on ``ax``."""
+def draw_frame(ax, record: FrameRecord, bounds: Sequence[float], title: str = "", grid=None) -> None:
+    """The map (a ``GridMap``, if any), obstacles with velocity arrows, start, goal and the path of one frame on ``ax``."""
     ax.clear()
     xmin, ymin, xmax, ymax = bounds
+    if grid is not None:
+        g = grid.bounds
+        ax.imshow(grid.occupied, origin="lower", extent=(g.xmin, g.xmax, g.ymin, g.ymax), cmap="Greys",
+                  interpolation="nearest", vmin=0, vmax=1.25)
     ax.set_xlim(xmin, xmax)
     ax.set_ylim(ymin, ymax)
     ax.set_aspect("equal")
@@ -61,22 +65,22 @@ def _title(index: int, record: FrameRecord) -> str:
     return f"frame {index}: {length_text}, {status.get('iterations', 0)} it, {status.get('plan_time_ms', 0):.1f} ms"
 
 
-def snapshots(records: list[FrameRecord], bounds, path: Path, count: int = 4) -> Path:
+def snapshots(records: list[FrameRecord], bounds, path: Path, count: int = 4, grid=None) -> Path:
     """A 1×``count`` strip of evenly spaced frames, written as PNG."""
     picks = sorted({round(i * (len(records) - 1) / max(count - 1, 1)) for i in range(count)})
     fig, axes = plt.subplots(1, len(picks), figsize=(3.2 * len(picks), 3.4), squeeze=False)
     for ax, i in zip(axes[0], picks):
-        draw_frame(ax, records[i], bounds, _title(i, records[i]))
+        draw_frame(ax, records[i], bounds, _title(i, records[i]), grid)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
 
 
-def animation(records: list[FrameRecord], bounds, path: Path, fps: int = 10) -> Path:
+def animation(records: list[FrameRecord], bounds, path: Path, fps: int = 10, grid=None) -> Path:
     """Every frame of the run as an animated GIF."""
     fig, ax = plt.subplots(figsize=(4.5, 4.5))
-    anim = FuncAnimation(fig, lambda i: draw_frame(ax, records[i], bounds, _title(i, records[i])), frames=len(records))
+    anim = FuncAnimation(fig, lambda i: draw_frame(ax, records[i], bounds, _title(i, records[i]), grid), frames=len(records))
     anim.save(path, writer=PillowWriter(fps=fps), dpi=80)
     plt.close(fig)
     return path

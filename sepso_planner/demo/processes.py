@@ -60,6 +60,11 @@ def write_params_file(path: Path, overrides: dict[str, dict], paper: bool = True
     return path
 
 
+def planner_parameter(params_file: Path, name: str):
+    """The planner's value of ``name`` in a params file written by :func:`write_params_file`."""
+    return yaml.safe_load(params_file.read_text())["planner"]["ros__parameters"][name]
+
+
 class NodeProcesses:
     """The sim and planner processes of one run; a context manager that always stops them."""
 

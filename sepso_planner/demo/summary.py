@@ -9,11 +9,11 @@ from sepso_planner.demo.shapely_check import path_collides
 from .recorder import FrameRecord
 
 
-def truly_free(record: FrameRecord, radius: float = 0.0) -> bool:
-    """Shapely's verdict on the frame's path against the frame's own obstacles (False without a path)."""
+def truly_free(record: FrameRecord, radius: float = 0.0, walls=None) -> bool:
+    """Shapely's verdict on the frame's path against the frame's own obstacles and the map's ``walls`` (False without a path)."""
     if record.path is None or len(record.path) == 0:
         return False
-    return not path_collides(record.path, [o.polygon for o in record.obstacles], radius, record.discs)
+    return not path_collides(record.path, [o.polygon for o in record.obstacles], radius, record.discs, walls)
 
 
 def ends_match(record: FrameRecord, tol: float = 1e-6) -> bool:
@@ -23,21 +23,21 @@ def ends_match(record: FrameRecord, tol: float = 1e-6) -> bool:
     return bool(np.allclose(record.path[0], record.start, atol=tol) and np.allclose(record.path[-1], record.goal, atol=tol))
 
 
-def frame_line(index: int, record: FrameRecord, radius: float = 0.0) -> str:
+def frame_line(index: int, record: FrameRecord, radius: float = 0.0, walls=None) -> str:
     s = record.status
     length = "-" if s.get("length_m") is None or record.path is None else f"{s['length_m']:.3f}"
     return (f"frame {index:4d}  {s['status']:<24} it {s.get('iterations', 0):3d}  "
-            f"{s.get('plan_time_ms', 0.0):7.2f} ms  length {length:>6} m  free {truly_free(record, radius)}")
+            f"{s.get('plan_time_ms', 0.0):7.2f} ms  length {length:>6} m  free {truly_free(record, radius, walls)}")
 
 
-def summarise(records: list[FrameRecord], wall_s: float, radius: float = 0.0) -> dict:
+def summarise(records: list[FrameRecord], wall_s: float, radius: float = 0.0, walls=None) -> dict:
     """The run's figures: plan time, rate, length, iterations, and frames free by shapely."""
     with_path = [r for r in records if r.path is not None]
     times = np.array([r.status.get("plan_time_ms", np.nan) for r in records if "plan_time_ms" in r.status])
     return {
         "frames": len(records),
         "frames_with_path": len(with_path),
-        "frames_truly_free": sum(truly_free(r, radius) for r in records),
+        "frames_truly_free": sum(truly_free(r, radius, walls) for r in records),
         "mean_length_m": float(np.mean([r.status["length_m"] for r in with_path])) if with_path else float("nan"),
         "mean_iterations": float(np.mean([r.status.get("iterations", 0) for r in records])) if records else float("nan"),
         "ms_mean": float(times.mean()) if times.size else float("nan"),
