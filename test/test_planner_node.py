@@ -26,7 +26,7 @@ from sepso_planner.nodes.conversions import path_points, pose_stamped
 from sepso_planner.nodes.planner_node import PlannerNode
 from sepso_planner.nodes.planner_params import PARAMS
 from sepso_planner.nodes.qos import MAP_QOS, STATE_QOS
-from sepso_planner.engine.scene import Disc, Obstacle
+from sepso_planner.engine.scene import Disc, Obstacle, Scene
 from shapely.geometry import LineString, Point, box
 from shapely.ops import unary_union
 
@@ -697,3 +697,21 @@ def test_a_bad_map_is_refused_naming_the_field_and_the_last_good_map_stays(map_g
     assert status["status"] == "OK"
     assert g.spin_until(lambda: any((p.header.stamp.sec, p.header.stamp.nanosec) == stamp for p in client.plans), 5.0)
     assert wall_cells(good).distance(LineString(path_points(plan_of(client, stamp)))) > 0.0  # still the wall's map
+
+
+@pytest.mark.parametrize("bounds", [(0.0, 0.0, 30.2, 15.35), (-15.1, -25.0, 15.08, 25.22), (0.05, 0.05, 3.6, 3.6)])
+def test_the_warm_up_map_covers_the_bounds_so_the_warm_up_plan_runs_every_stage(bounds):
+    from sepso_planner.engine.scene import Bounds
+    from sepso_planner.nodes.planner_node import free_grid
+
+    b = Bounds(*bounds)
+    g = free_grid(b).bounds
+    assert g.xmin == b.xmin and g.ymin == b.ymin and g.xmax >= b.xmax - 1e-9 and g.ymax >= b.ymax - 1e-9
+    values = {p.name: p.default for p in PARAMS} | {"compile": False, "bounds": list(bounds), "use_map": True}
+    from sepso_planner.engine.planner import Planner
+    from sepso_planner.nodes import planner_params as pp
+
+    engine = Planner(pp.engine_config(values, 32), pp.load_hyper(values))
+    lower, upper = np.array(b.lower), np.array(b.upper)
+    result = engine.plan(Scene((), b, 0.08, grid=free_grid(b)), 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper)
+    assert result.ok and result.collision_free  # so the warm-up compiles the polish and the prediction's check too

@@ -18,6 +18,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from sepso_planner.engine.grid_map import cell_capacity_for
+from sepso_planner.engine.scene import edge_capacity_for
 from sepso_sim import scenario as scenario_io
 
 from . import processes
@@ -57,8 +58,10 @@ def node_overrides(args, scenario) -> dict[str, dict]:
     planner = {"bounds": [b.xmin, b.ymin, b.xmax, b.ymax], "device": args.device, "compile": not args.no_compile}
     if args.robot_radius is not None:
         planner["robot_radius"] = args.robot_radius
-    if scenario.grid is not None:  # the map comes over DDS; the engines are built for its size
-        planner.update(use_map=True, waypoints=MAP_WAYPOINTS, map_cell_capacity=cell_capacity_for(scenario.grid.occupied.size))
+    if scenario.grid is not None:  # the map comes over DDS; the engines are built for its size and the scene's rows
+        rows = sum(len(o.polygon) for o in scenario.obstacles) + len(scenario.discs)
+        planner.update(use_map=True, waypoints=MAP_WAYPOINTS, map_cell_capacity=cell_capacity_for(scenario.grid.occupied.size),
+                       edge_capacities=[edge_capacity_for(rows, minimum=32)])
     return {
         "sim": {"scenario": args.scenario, "lockstep": not args.free_running, "rate_hz": args.rate_hz,
                 "time_scale": frame_dt * args.rate_hz},

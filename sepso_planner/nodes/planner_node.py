@@ -17,6 +17,7 @@ the one before it: stale frames are skipped, never queued.
 from __future__ import annotations
 
 import gc
+import math
 from collections import deque
 
 import numpy as np
@@ -604,11 +605,11 @@ def build_engine(values: dict, capacity: int) -> Planner:
     return planner
 
 
-def free_grid(bounds) -> GridMap:
-    """A 16 x 16 free map over ``bounds``: enough for a warm-up plan inside its rim."""
-    side = 16
-    res = min(bounds.xmax - bounds.xmin, bounds.ymax - bounds.ymin) / side
-    return GridMap.from_values(np.zeros(side * side, dtype=np.int8), side, side, res, (bounds.xmin, bounds.ymin, 0.0))
+def free_grid(bounds, cells: int = 16) -> GridMap:
+    """A free map covering ``bounds``, ``cells`` along its longer side: enough for a warm-up plan inside its rim."""
+    res = max(bounds.xmax - bounds.xmin, bounds.ymax - bounds.ymin) / cells
+    w, h = (math.ceil((hi - lo) / res - 1e-9) for lo, hi in ((bounds.xmin, bounds.xmax), (bounds.ymin, bounds.ymax)))
+    return GridMap.from_values(np.zeros(w * h, dtype=np.int8), w, h, res, (bounds.xmin, bounds.ymin, 0.0))
 
 
 def apply_values(engine: Planner, values: dict) -> None:
