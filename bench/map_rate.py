@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""Plan rate on real maps: map intake, first plans and replans between seeded start/goal pairs, node defaults.
+
+For each map scenario (``depot``, ``warehouse``): the time the node's map
+intake takes (OccupancyGrid values -> checked grid -> distance transform ->
+device), then ``--pairs`` seeded start/goal pairs at least ``--min-distance``
+apart on free cells, each planned once from scratch (a first plan: grid
+route prior) and ``--replans`` times more while the scenario's boxes and
+walkers move on (PI from the last path).  The planner is the node's: its
+default parameters with ``use_map``, 16 waypoints and the map's cell
+capacity.  Every returned path is checked independently with shapely
+against the occupied cells (exact squares) and the moving things of its
+frame at the robot radius.  The length is reported against the straight
+line, a lower bound of the optimum (the optimum itself needs an exact
+any-angle reference on the map, which this benchmark does not have yet).
+
+Settings (16 waypoints, 16 samples a segment) were chosen on the shipped
+scenarios' own start and goal; the pairs here come from ``--seed`` (1000 by
+default), so the figures are on held-out work.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+
+import numpy as np
+import torch
+from shapely.geometry import LineString, Point, Polygon
+
+from sepso_planner.demo.shapely_check import occupied_cells
+from sepso_planner.engine.grid_map import GridMap, cell_capacity_for
+from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.scene import Scene
+from sepso_planner.nodes import planner_params as pp
+from sepso_planner.nodes.planner_node import free_grid
+from sepso_sim import scenario as scenario_io
+from sepso_sim.dynamic_scene import DynamicScene
+
+from benchlib.cli import add_run_args, apply_threads, write_json
+
+MAP_WAYPOINTS = 16
+
+
+def node_engine(grid: GridMap, device: str, compile_: bool, particles: int | None) -> Planner:
+    """The planner node's engine for ``grid``: its defaults with use_map, 16 waypoints and the map's capacity."""
+    values = {p.name: p.default for p in pp.PARAMS} | {
+        "use_map": True, "waypoints": MAP_WAYPOINTS, "map_cell_capacity": cell_capacity_for(grid.occupied.size),
+        "device": device, "compile": compile_}
+    if particles:
+        values["particles"] = particles
+    return Planner(pp.engine_config(values, 64), pp.load_hyper(values))
+
+
+def intake_ms(grid: GridMap, engine: Planner) -> float:
+    """What the node's intake does with a map message, timed: check, threshold, distance transform, upload."""
+    h, w = grid.shape
+    values = np.where(grid.occupied, 100, 0).astype(np.int8).reshape(-1)
+    t0 = time.perf_counter()
+    fresh = GridMap.from_values(values, w, h, grid.resolution, (*grid.origin, 0.0))
+    fresh.field(engine.device, samples=engine.config.grid_samples, capacity=engine.config.grid_capacity)
+    return 1e3 * (time.perf_counter() - t0)
+
+
+def free_pairs(grid: GridMap, rng, count: int, min_distance: float, clearance: float) -> list:
+    """``count`` start/goal pairs on cells with ``clearance``, at least ``min_distance`` apart."""
+    rows, cols = np.nonzero(grid.clearance > clearance)
+    centre = lambda i: np.array([grid.origin[0] + (cols[i] + 0.5) * grid.resolution,  # noqa: E731
+                                 grid.origin[1] + (rows[i] + 0.5) * grid.resolution])
+    pairs = []
+    while len(pairs) < count:
+        a, b = (centre(i) for i in rng.integers(len(rows), size=2))
+        if np.linalg.norm(b - a) >= min_distance:
+            pairs.append((a, b))
+    return pairs
+
+
+def touches(path, sim: DynamicScene, walls, radius: float) -> bool:
+    """Shapely's verdict: the path within ``radius`` of an occupied cell, or of a box or walker of this frame."""
+    line = LineString(path)
+    if line.distance(walls) <= radius:
+        return True
+    if any(line.distance(Polygon(o.polygon)) <= radius for o in sim.obstacles()):
+        return True
+    return any(line.distance(Point(d.center)) <= d.radius + radius for d in sim.discs())
+
+
+def run_map(name: str, args) -> dict:
+    scenario = scenario_io.load(name)
+    grid = scenario.grid
+    engine = node_engine(grid, args.device, not args.no_compile, args.particles)
+    radius = next(p.default for p in pp.PARAMS if p.name == "robot_radius")  # the node's: 0.08 m
+    warm = engine.warmup(Scene((), grid.bounds, radius, grid=free_grid(grid.bounds)))
+    intake = intake_ms(grid, engine)
+    walls = occupied_cells(grid)
+    rng = np.random.default_rng(args.seed)
+    first, replans, free, touching, ratio = [], [], 0, 0, []
+    for start, goal in free_pairs(grid, rng, args.pairs, args.min_distance, radius + 0.3):
+        sim = DynamicScene(scenario, velocity_change_rate=0.1, seed=int(rng.integers(1 << 31)))
+        engine.reset()
+        for k in range(args.replans + 1):
+            scene = sim.planning_scene(radius)
+            result = engine.plan(Scene(scene.obstacles, grid.bounds, radius, scene.discs, grid), start, goal)
+            (first if k == 0 else replans).append(1e3 * result.elapsed_s)
+            if result.collision_free:
+                free += 1
+                touching += touches(result.waypoints, sim, walls, radius)
+                ratio.append(result.length / float(np.linalg.norm(goal - start)))
+            sim.step()
+    f, r = np.array(first), np.array(replans)
+    plans = len(first) + len(replans)
+    return {"map": name, "cells": int(grid.occupied.size), "intake_ms": intake, "warmup_s": warm,
+            "pairs": args.pairs, "plans": plans, "first_ms_mean": float(f.mean()), "first_ms_p95": float(np.percentile(f, 95)),
+            "replan_ms_mean": float(r.mean()) if r.size else float("nan"),
+            "replan_ms_p99": float(np.percentile(r, 99)) if r.size else float("nan"),
+            "replans_per_s": float(1e3 / r.mean()) if r.size else float("nan"),
+            "free": free, "touching_shapely": touching,
+            "length_over_straight_mean": float(np.mean(ratio)) if ratio else float("nan"),
+            "length_over_straight_max": float(np.max(ratio)) if ratio else float("nan"),
+            "robot_radius": radius, "torch_threads": torch.get_num_threads()}
+
+
+def format_table(rows: list[dict]) -> str:
+    head = (f"{'map':<10}{'cells':>9}{'intake ms':>10}{'first ms':>9}{'p95':>7}{'replan ms':>10}{'p99':>7}"
+            f"{'plans/s':>8}{'free':>9}{'touching':>9}{'len/line':>9}{'max':>6}")
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        lines.append(f"{r['map']:<10}{r['cells']:>9}{r['intake_ms']:>10.0f}{r['first_ms_mean']:>9.1f}{r['first_ms_p95']:>7.1f}"
+                     f"{r['replan_ms_mean']:>10.1f}{r['replan_ms_p99']:>7.1f}{r['replans_per_s']:>8.1f}"
+                     f"{r['free']:>5}/{r['plans']:<3}{r['touching_shapely']:>9}{r['length_over_straight_mean']:>9.3f}"
+                     f"{r['length_over_straight_max']:>6.2f}")
+    return "\n".join(lines)
+
+
+def parse_args(argv=None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("--maps", default="depot,warehouse", help="map scenarios, comma-separated (default depot,warehouse)")
+    p.add_argument("--pairs", type=int, default=30, help="start/goal pairs per map (default 30)")
+    p.add_argument("--replans", type=int, default=10, help="replans per pair while things move (default 10)")
+    p.add_argument("--min-distance", type=float, default=10.0, help="least start-goal distance, metres (default 10)")
+    p.add_argument("--seed", type=int, default=1000, help="seed of the pairs and motion (default 1000: held out)")
+    p.add_argument("--particles", type=int, default=0, help="particles per group (default: the node's)")
+    add_run_args(p)
+    args = p.parse_args(argv)
+    if args.pairs < 1 or args.replans < 0:
+        p.error("--pairs must be >= 1 and --replans >= 0")
+    return args
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    apply_threads(args)
+    rows = []
+    for name in args.maps.split(","):
+        try:
+            rows.append(run_map(name, args))
+        except ValueError as exc:
+            print(f"map_rate: {exc}", file=sys.stderr)
+            return 2
+        print(f"  {name}: done", flush=True)
+    print(format_table(rows))
+    write_json(rows, args.json)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
