@@ -25,6 +25,7 @@ planner:
     delta: 0.1                # AT: std of the best fitness, metres
     min_iterations: 5
     time_budget_s: 0.015      # deadline: with a free path known, a plan ends within 15 ms (the paper's 67 plans/s), polish included; 0 = off: AT only
+    max_plan_time_s: 0.1      # without a free path after this long, answer NO_COLLISION_FREE_PATH (a hard frame cannot stall the node); 0 = off
     # fitness = length + alpha * Q^beta (Q = crossings with obstacle edges)
     alpha: 0.3                # metres (the paper's 30 cm)
     beta: 4.0

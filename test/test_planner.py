@@ -272,3 +272,21 @@ def test_waypoints_stay_inside_the_float64_bounds_so_the_robot_can_plan_from_the
     assert result.ok
     assert (result.waypoints >= bounds.lower).all() and (result.waypoints <= bounds.upper).all()
     assert planner.plan(scene, result.waypoints[3], (3.66, 3.0)).status != PlanStatus.OUT_OF_BOUNDS
+
+
+def test_a_plan_without_a_free_path_gives_up_at_max_plan_time():
+    """A goal walled in: without a limit the plan runs all its iterations; with one it answers in time."""
+    from sepso_planner.engine.status import StopReason
+
+    walls = [Obstacle(f"w{i}", p) for i, p in enumerate([
+        ((2.5, 2.5), (3.9, 2.5), (3.9, 2.6), (2.5, 2.6)), ((2.5, 2.5), (2.6, 2.5), (2.6, 3.9), (2.5, 3.9)),
+        ((2.5, 3.8), (3.9, 3.8), (3.9, 3.9), (2.5, 3.9)), ((3.8, 2.5), (3.9, 2.5), (3.9, 3.9), (3.8, 3.9))])]
+    scene = Scene(tuple(walls), (0.0, 0.0, 4.0, 4.0), 0.0)
+    hyper = hyperparams.load(hyperparams.shipped("paper_sepso_path"))
+    unlimited = Planner(PlannerConfig(groups=8, particles=16, compile=False, seed=0), hyper).plan(scene, (0.5, 0.5), (3.2, 3.2))
+    assert unlimited.stop_reason == StopReason.MAX_ITERATIONS and not unlimited.collision_free
+    limit = 0.5 * unlimited.elapsed_s
+    limited = Planner(PlannerConfig(groups=8, particles=16, compile=False, seed=0, max_plan_time_s=limit), hyper).plan(
+        scene, (0.5, 0.5), (3.2, 3.2))
+    assert limited.status.name == "NO_COLLISION_FREE_PATH" and limited.stop_reason == StopReason.PLAN_TIME_LIMIT
+    assert limited.iterations < unlimited.iterations and limited.elapsed_s < unlimited.elapsed_s

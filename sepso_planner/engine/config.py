@@ -32,6 +32,7 @@ class PlannerConfig:
     delta: float = 0.10  # AT: std threshold on the best fitness, metres
     min_iterations: int = 5  # AT never stops before this many (0.2·TW + 1 as in the authors' code)
     time_budget_s: float = 0.0  # stop once a free path is known and this long has passed (0: off, the paper's)
+    max_plan_time_s: float = 0.0  # give up after this long without a free path (0: off, the paper's)
     alpha: float = 0.30  # penalty weight, metres
     beta: float = 4.0  # penalty exponent
     use_pi: bool = True
@@ -67,6 +68,7 @@ class PlannerConfig:
         _check_range("pi_interval", self.pi_interval, 0.0, 10.0)
         _check_range("delta", self.delta, 0.0, math.inf)
         _check_range("time_budget_s", self.time_budget_s, 0.0, 3600.0)
+        _check_range("max_plan_time_s", self.max_plan_time_s, 0.0, 3600.0)
         _check_range("alpha", self.alpha, 0.0, math.inf)
         _check_range("beta", self.beta, 0.0, 16.0)
         _check_range("prediction_horizon_s", self.prediction_horizon_s, 0.0, 600.0)

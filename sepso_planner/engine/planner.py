@@ -215,8 +215,11 @@ class Planner:
         params = swarm.group_params(self.hyper, lower, upper)
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
-        deadline = t0 + self.config.time_budget_s if self.config.time_budget_s > 0 else math.inf
-        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius, deadline)
+        cfg = self.config
+        deadline = t0 + cfg.time_budget_s if cfg.time_budget_s > 0 else math.inf
+        give_up = t0 + cfg.max_plan_time_s if cfg.max_plan_time_s > 0 else math.inf
+        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius,
+                                                    deadline, give_up)
         finish_t0 = time.perf_counter()
         result = self._result(state, best, problem, scene, iterations, reason, t0)
         self._finish_s = time.perf_counter() - finish_t0
@@ -308,12 +311,14 @@ class Planner:
                 x[:, 1, 0] = torch.as_tensor(line, dtype=self.dtype, device=self.device).clamp(lower, upper)
         return x, v
 
-    def _run(self, state, best, problem, params, lower, upper, radius, deadline: float):
-        """Iterate until AT, the time budget or the iteration budget stops it.
+    def _run(self, state, best, problem, params, lower, upper, radius, deadline: float, give_up: float = math.inf):
+        """Iterate until AT, the time budget, the plan time limit or the iteration budget stops it.
 
         With a free path known, the budget stops the search once another
         iteration (as long as the last one) and the finish (as long as the
         last plan's) would end past ``deadline``, a ``perf_counter`` time.
+        Without one, the search gives up once another iteration would end
+        past ``give_up``: the answer is then no collision-free path, in time.
         """
         cfg = self.config
         last = time.perf_counter()
@@ -332,6 +337,8 @@ class Planner:
             next_end = now + (now - last) + self._finish_s  # when another iteration and the finish would be done
             if free_f < math.inf and next_end >= deadline:
                 return state, best, k + 1, StopReason.TIME_BUDGET
+            if free_f == math.inf and now + (now - last) >= give_up:
+                return state, best, k + 1, StopReason.PLAN_TIME_LIMIT
             last = now
         return state, best, budget, StopReason.MAX_ITERATIONS
 

@@ -14,6 +14,7 @@ class StopReason(str, enum.Enum):
     AUTO_TRUNCATION = "auto_truncation"  # AT: the best fitness settled on a collision-free path
     TIME_BUDGET = "time_budget"  # a collision-free path was known and one more iteration would overrun the budget
     MAX_ITERATIONS = "max_iterations"  # the iteration budget was used up
+    PLAN_TIME_LIMIT = "plan_time_limit"  # no collision-free path was found within max_plan_time_s
     NOT_RUN = "not_run"  # the request was refused before any iteration
 
 
