@@ -52,8 +52,12 @@ def decode(text: str | bytes, expected_frame: str | None = None, max_edges: int 
     With ``max_edges``, a document whose polygons have more vertices (plus
     one per disc) in all raises ``TooManyEdges`` once its header is checked,
     before its obstacles are: refusing a heavy document costs a count, not
-    thousands of checks.
+    thousands of checks.  The count is taken on the text first
+    (:func:`_rows_in_text`), so a heavy document is refused without parsing
+    it at all (parsing 4096 triangles alone takes some 30 ms).
     """
+    if max_edges is not None and isinstance(text, (str, bytes)):
+        _refuse_heavy_text(text, max_edges)
     doc = _identified(_load(text))
     _fields(doc, "", ROOT_FIELDS[doc["version"]])
     header = _read_header(doc["header"])
@@ -64,6 +68,43 @@ def decode(text: str | bytes, expected_frame: str | None = None, max_edges: int 
         raise TooManyEdges(header, edges, max_edges)
     obstacles = _read_obstacles(doc["obstacles"])
     return ObstacleArray(header, obstacles, _read_discs(discs, {o.id: f"obstacles[{i}]" for i, o in enumerate(obstacles)}))
+
+
+_HEADER_KEY = re.compile(r'"header"\s*:\s*')
+
+
+def _rows_in_text(text: str) -> int:
+    """The edge rows a document would have if it is valid, counted on its text without parsing it.
+
+    In a valid document no string holds ``[`` or ``"`` (names cannot), so
+    every ``[`` opens an array: the root's ``obstacles`` (and, from version 2,
+    ``discs``), per polygon its own, its vertices' and its velocity's, per
+    disc its centre's and its velocity's.  Every ``"polygon"``, ``"center"``
+    and ``"discs"`` is a key.  So rows = vertices + discs = ``[``s - 1 -
+    ``"discs"`` - 2·polygons - discs, exactly, for a valid document; for an
+    invalid one the number means nothing, and the document is refused either way.
+    """
+    polygons, discs = text.count('"polygon"'), text.count('"center"')
+    return text.count("[") - 1 - text.count('"discs"') - 2 * polygons - discs
+
+
+def _refuse_heavy_text(text, max_edges: int) -> None:
+    """``TooManyEdges`` before parsing when the text holds more rows than ``max_edges``, under its checked header."""
+    if isinstance(text, bytes):
+        _check_size(len(text))
+        text = text.decode("utf-8", errors="replace")
+    _check_size(len(text))
+    rows = _rows_in_text(text)
+    if rows <= max_edges:
+        return
+    found = _HEADER_KEY.search(text)
+    if found is None:
+        raise ObstacleMessageError("header", "missing")
+    try:
+        value, _ = json.JSONDecoder(object_pairs_hook=_unique_keys).raw_decode(text, found.end())
+    except ValueError as exc:
+        raise ObstacleMessageError("header", f"not JSON: {exc}") from None
+    raise TooManyEdges(_read_header(value), rows, max_edges)
 
 
 def _edge_count(obstacles, discs) -> int:

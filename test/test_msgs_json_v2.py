@@ -4,6 +4,7 @@ import copy
 import json
 
 import jsonschema
+import numpy as np
 import pytest
 
 import sepso_msgs_json as msgs
@@ -147,3 +148,46 @@ def test_prepare_checks_discs_before_the_stamp():
     bad = msgs.DiscMsg("p", (1.0, 1.0), -1.0, (0.0, 0.0), False)
     with pytest.raises(msgs.ObstacleMessageError, match=r"discs\[0\].radius"):
         msgs.prepare((), (bad,))
+
+
+def random_document(rng, version: int) -> tuple[str, int]:
+    """A valid document of random polygons (and discs, in version 2) with its true edge rows; spacing varies."""
+    obstacles, rows = [], 0
+    for i in range(int(rng.integers(0, 6))):
+        n = int(rng.integers(3, 9))
+        angles = np.sort(rng.uniform(0, 2 * np.pi, n))
+        ring = [[round(5 + np.cos(a), 3), round(5 + np.sin(a), 3)] for a in angles]
+        obstacles.append({"id": f"o{i}", "polygon": ring, "velocity": [0.1, 0.0], "static": False})
+        rows += n
+    doc = {"schema": "sepso_msgs_json/ObstacleArray", "version": version, "obstacles": obstacles,
+           "header": {"stamp": {"sec": 5, "nanosec": 0}, "frame_id": "map"}}  # the header last, as is allowed
+    if version == 2:
+        doc["discs"] = [{"id": f"p{k}", "center": [1.0, 1.0 + k], "radius": 0.2, "velocity": [0, 0], "static": True}
+                        for k in range(int(rng.integers(0, 4)))]
+        rows += len(doc["discs"])
+    return json.dumps(doc, indent=int(rng.integers(0, 3)) or None), rows
+
+
+def test_the_row_count_on_the_text_is_exact_for_valid_documents():
+    from sepso_msgs_json import codec
+
+    rng = np.random.default_rng(4)
+    for _ in range(200):
+        text, rows = random_document(rng, int(rng.integers(1, 3)))
+        array = msgs.decode(text)  # valid, and every ring's polygon checks out
+        assert codec._rows_in_text(text) == rows == sum(len(o.polygon) for o in array.obstacles) + len(array.discs)
+
+
+def test_a_heavy_document_is_refused_from_its_text_without_parsing_it(monkeypatch):
+    from sepso_msgs_json import codec
+
+    rng = np.random.default_rng(5)
+    text, rows = random_document(rng, 2)
+    while rows < 8:
+        text, rows = random_document(rng, 2)
+    monkeypatch.setattr(codec, "_load", lambda _: pytest.fail("the document was parsed"))
+    with pytest.raises(msgs.TooManyEdges) as caught:
+        msgs.decode(text, max_edges=rows - 1)
+    assert caught.value.edges == rows and caught.value.header.stamp == msgs.Stamp(5, 0)  # the header came last
+    monkeypatch.undo()
+    assert len(msgs.decode(text, max_edges=rows).obstacles) >= 1  # exactly at the limit: planned
