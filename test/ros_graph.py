@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import gc
 import os
 import time
 
@@ -52,3 +53,9 @@ class Graph:
             node.destroy_node()
         self.executor.shutdown()
         rclpy.try_shutdown(context=self.context)
+        # An in-process planner freezes the heap once its engines are built (gc.freeze), itself and its
+        # context included, so after destroy_node their reference cycles would never be collected and
+        # each closed graph would keep a DDS participant open (12 descriptors); later graph tests in the
+        # same process then stopped hearing their subprocess nodes.  Thaw and collect them here.
+        gc.unfreeze()
+        gc.collect()
