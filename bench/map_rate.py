@@ -66,11 +66,9 @@ def intake_ms(grid: GridMap, engine: Planner) -> float:
 def free_pairs(grid: GridMap, rng, count: int, min_distance: float, clearance: float) -> list:
     """``count`` start/goal pairs on cells with ``clearance``, at least ``min_distance`` apart."""
     rows, cols = np.nonzero(grid.clearance > clearance)
-    centre = lambda i: np.array([grid.origin[0] + (cols[i] + 0.5) * grid.resolution,  # noqa: E731
-                                 grid.origin[1] + (rows[i] + 0.5) * grid.resolution])
     pairs = []
     while len(pairs) < count:
-        a, b = (centre(i) for i in rng.integers(len(rows), size=2))
+        a, b = (grid.centre_of(rows[i], cols[i]) for i in rng.integers(len(rows), size=2))
         if np.linalg.norm(b - a) >= min_distance:
             pairs.append((a, b))
     return pairs
@@ -100,8 +98,7 @@ def run_map(name: str, args) -> dict:
         sim = DynamicScene(scenario, velocity_change_rate=0.1, seed=int(rng.integers(1 << 31)))
         engine.reset()
         for k in range(args.replans + 1):
-            scene = sim.planning_scene(radius)
-            result = engine.plan(Scene(scene.obstacles, grid.bounds, radius, scene.discs, grid), start, goal)
+            result = engine.plan(sim.planning_scene(radius), start, goal)
             (first if k == 0 else replans).append(1e3 * result.elapsed_s)
             if result.collision_free:
                 free += 1

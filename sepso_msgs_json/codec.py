@@ -73,7 +73,7 @@ def decode(text: str | bytes, expected_frame: str | None = None, max_edges: int 
 _HEADER_KEY = re.compile(r'"header"\s*:\s*')
 
 
-def _rows_in_text(text: str) -> int:
+def _rows_in_text(text: str | bytes) -> int:
     """The edge rows a document would have if it is valid, counted on its text without parsing it.
 
     In a valid document no string holds ``[`` or ``"`` (names cannot), so
@@ -84,19 +84,22 @@ def _rows_in_text(text: str) -> int:
     ``"discs"`` - 2·polygons - discs, exactly, for a valid document; for an
     invalid one the number means nothing, and the document is refused either way.
     """
-    polygons, discs = text.count('"polygon"'), text.count('"center"')
-    return text.count("[") - 1 - text.count('"discs"') - 2 * polygons - discs
+    count = (lambda needle: text.count(needle.encode())) if isinstance(text, bytes) else text.count
+    polygons, discs = count('"polygon"'), count('"center"')
+    return count("[") - 1 - count('"discs"') - 2 * polygons - discs
 
 
-def _refuse_heavy_text(text, max_edges: int) -> None:
-    """``TooManyEdges`` before parsing when the text holds more rows than ``max_edges``, under its checked header."""
-    if isinstance(text, bytes):
-        _check_size(len(text))
-        text = text.decode("utf-8", errors="replace")
+def _refuse_heavy_text(text: str | bytes, max_edges: int) -> None:
+    """``TooManyEdges`` before parsing when the text holds more rows than ``max_edges``, under its checked header.
+
+    UTF-8 bytes are counted as they are; only a document being refused is decoded, to read its header.
+    """
     _check_size(len(text))
     rows = _rows_in_text(text)
     if rows <= max_edges:
         return
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", errors="replace")
     found = _HEADER_KEY.search(text)
     if found is None:
         raise ObstacleMessageError("header", "missing")

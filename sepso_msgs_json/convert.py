@@ -33,8 +33,8 @@ def to_engine_disc(msg: DiscMsg, field: str) -> Disc:
         raise ObstacleMessageError(field, f"unusable disc: {exc}") from exc
 
 
-def to_scene(array: ObstacleArray, bounds: Bounds | Sequence[float], robot_radius: float) -> Scene:
-    """A planning scene of the message's obstacles in ``bounds`` (metres).
+def to_scene(array: ObstacleArray, bounds: Bounds | Sequence[float], robot_radius: float, grid=None) -> Scene:
+    """A planning scene of the message's obstacles in ``bounds`` (metres), on the map ``grid`` if given (a ``GridMap``).
 
     Raises ``ObstacleMessageError`` for an obstacle the engine refuses (never
     for one that ``decode`` returned) and ``ValueError`` for bad ``bounds`` or
@@ -42,7 +42,7 @@ def to_scene(array: ObstacleArray, bounds: Bounds | Sequence[float], robot_radiu
     """
     obstacles = tuple(to_engine_obstacle(m, f"obstacles[{i}]") for i, m in enumerate(array.obstacles))
     discs = tuple(to_engine_disc(m, f"discs[{i}]") for i, m in enumerate(array.discs))
-    return Scene(obstacles, bounds, robot_radius, discs)
+    return Scene(obstacles, bounds, robot_radius, discs, grid)
 
 
 def from_obstacles(obstacles: Iterable[Obstacle], stamp: Stamp, frame_id: str, discs: Iterable[Disc] = ()) -> ObstacleArray:

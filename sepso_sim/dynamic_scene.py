@@ -158,8 +158,8 @@ class DynamicScene:
         )
 
     def planning_scene(self, robot_radius: float = 0.0) -> Scene:
-        """The current obstacles and discs as an engine ``Scene`` in the search bounds."""
-        return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius, self.discs())
+        """The current obstacles and discs, and the scenario's map if it has one, as an engine ``Scene``."""
+        return Scene(self.obstacles(), self.scenario.search_bounds, robot_radius, self.discs(), self._grid)
 
     def start_goal(self) -> tuple[tuple[float, float], tuple[float, float]]:
         return tuple(self.start.p), tuple(self.goal.p)

@@ -66,7 +66,7 @@ def _start_goal(rng, grid: GridMap, robot_radius: float, min_distance: float) ->
     rows, cols = np.nonzero(regions == largest)
     for _ in range(_TRIES):
         a, b = rng.integers(len(rows), size=2)
-        start, goal = (_cell_centre(grid, rows[i], cols[i]) for i in (a, b))
+        start, goal = (grid.centre_of(rows[i], cols[i]) for i in (a, b))
         if np.linalg.norm(goal - start) >= min_distance:
             return start, goal
     raise ValueError(f"make_map_scenario: no free start and goal {min_distance} m apart")
@@ -77,7 +77,7 @@ def _free_spot(rng, grid: GridMap, reach: float, placed) -> np.ndarray:
     rows, cols = np.nonzero(grid.clearance > reach)
     for _ in range(_TRIES):
         i = rng.integers(len(rows))
-        spot = _cell_centre(grid, rows[i], cols[i])
+        spot = grid.centre_of(rows[i], cols[i])
         if all(np.linalg.norm(spot - p) > r + reach for p, r in placed):
             return spot
     raise ValueError("make_map_scenario: no room left for another obstacle")
@@ -86,6 +86,3 @@ def _free_spot(rng, grid: GridMap, reach: float, placed) -> np.ndarray:
 def _rounded(point: np.ndarray) -> tuple[float, float]:
     return tuple(round(float(v), 3) for v in point)
 
-
-def _cell_centre(grid: GridMap, row: int, col: int) -> np.ndarray:
-    return np.array([grid.origin[0] + (col + 0.5) * grid.resolution, grid.origin[1] + (row + 0.5) * grid.resolution])

@@ -176,6 +176,7 @@ def test_the_row_count_on_the_text_is_exact_for_valid_documents():
         text, rows = random_document(rng, int(rng.integers(1, 3)))
         array = msgs.decode(text)  # valid, and every ring's polygon checks out
         assert codec._rows_in_text(text) == rows == sum(len(o.polygon) for o in array.obstacles) + len(array.discs)
+        assert codec._rows_in_text(text.encode()) == rows  # UTF-8 bytes are counted as they are
 
 
 def test_a_heavy_document_is_refused_from_its_text_without_parsing_it(monkeypatch):

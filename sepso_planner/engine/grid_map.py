@@ -30,7 +30,7 @@ import torch
 from scipy import ndimage
 
 from .geometry import GridField
-from .scene import MAX_COORDINATE, Bounds
+from .scene import MAX_COORDINATE, Bounds, edge_capacity_for
 
 MAX_CELLS = 1 << 24  # 16 M cells (4096 x 4096): 64 MiB of float32 clearance
 OCCUPIED_THRESHOLD = 65  # occupancy values at or above this are obstacles (map_server writes 100)
@@ -132,6 +132,10 @@ class GridMap:
     def _fields(self) -> dict:
         return {}
 
+    def centre_of(self, row: int, col: int) -> np.ndarray:
+        """The ``(x, y)`` centre ``(2,)`` of cell ``(row, col)``, metres."""
+        return np.array([self.origin[0] + (col + 0.5) * self.resolution, self.origin[1] + (row + 0.5) * self.resolution])
+
     def cell_of(self, x: float, y: float) -> tuple[int, int] | None:
         """``(row, col)`` of the cell holding ``(x, y)``, or None outside the map."""
         col = math.floor((x - self.origin[0]) / self.resolution)
@@ -142,10 +146,7 @@ class GridMap:
 
 def cell_capacity_for(cells: int, minimum: int = 1024) -> int:
     """Smallest power of two >= ``cells`` (and >= ``minimum``): maps up to it share one compiled step."""
-    capacity = minimum
-    while capacity < cells:
-        capacity *= 2
-    return capacity
+    return edge_capacity_for(cells, minimum)
 
 
 def _check_size(width, height) -> None:

@@ -98,7 +98,6 @@ class Planner:
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
         self._prior_goal: np.ndarray | None = None  # (2,) the goal the previous path led to
-        self._routed = False  # this plan's PI prior is a fresh grid route
         self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
         self._scalars: dict[str, tuple[float, torch.Tensor]] = {}  # role -> (value, () tensor holding it)
 
@@ -206,14 +205,13 @@ class Planner:
         rejection = self._check_request(scene, problem, start, goal)
         if rejection is not None:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=time.perf_counter() - t0)
-        self._routed = (scene.grid is not None and self.config.use_pi
-                        and self._needs_route(problem, start, goal, scene.robot_radius))
-        if self._routed:
+        routed = scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius)
+        if routed:
             self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints)
         self._prior_goal = goal
         lower, upper = self._search_box(scene)
         params = swarm.group_params(self.hyper, lower, upper)
-        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params))
+        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, routed))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         cfg = self.config
         deadline = t0 + cfg.time_budget_s if cfg.time_budget_s > 0 else math.inf
@@ -290,8 +288,8 @@ class Planner:
             prior = start + frac * (goal - start)  # (W, 2)
         return np.concatenate([prior[:, 0], prior[:, 1]])
 
-    def _initial_swarm(self, start, goal, lower, upper, params):
-        """Uniform positions, a fraction γ of each group seeded around the PI centre."""
+    def _initial_swarm(self, start, goal, lower, upper, params, routed: bool = False):
+        """Uniform positions, a fraction γ of each group seeded around the PI centre (a fresh grid route if ``routed``)."""
         cfg = self.config
         d, g, n = cfg.dims, cfg.groups, cfg.particles
         span = (upper - lower)[:, None, None]  # (D, 1, 1)
@@ -306,7 +304,7 @@ class Planner:
             x = torch.cat([around, x[:, :, seeded:]], dim=2)
             x = torch.maximum(torch.minimum(x, upper[:, None, None]), lower[:, None, None])
             x[:, 0, 0] = c[:, 0, 0].clamp(lower, upper)  # the prior path itself competes too
-            if self._routed and g > 1:  # and beside a grid route (a detour by construction), the straight line
+            if routed and g > 1:  # and beside a grid route (a detour by construction), the straight line
                 line = self._prior_vector(start, goal, straight=True)
                 x[:, 1, 0] = torch.as_tensor(line, dtype=self.dtype, device=self.device).clamp(lower, upper)
         return x, v

@@ -346,7 +346,7 @@ class Scene:
 
 
 def edge_capacity_for(num_edges: int, minimum: int = 16) -> int:
-    """Smallest power of two >= ``num_edges`` (and >= ``minimum``)."""
+    """Smallest power of two >= ``num_edges`` (and >= ``minimum``): the padding of a compiled engine's tensors."""
     cap = minimum
     while cap < num_edges:
         cap *= 2

@@ -573,8 +573,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         key = (tuple(self._p["bounds"]), self._pool.built_from["robot_radius"], id(grid))
         if self._scene is None or self._scene_key != key:
             bounds = pp.bounds(self._p) if grid is None else grid.bounds
-            scene = sepso_msgs_json.to_scene(self._scene_msg, bounds, key[1])
-            self._scene = Scene(scene.obstacles, bounds, scene.robot_radius, scene.discs, grid)
+            self._scene = sepso_msgs_json.to_scene(self._scene_msg, bounds, key[1], grid)
             self._scene_key = key
         return self._scene
 
