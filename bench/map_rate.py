@@ -11,8 +11,10 @@ default parameters with ``use_map``, 16 waypoints and the map's cell
 capacity.  Every returned path is checked independently with shapely
 against the occupied cells (exact squares) and the moving things of its
 frame at the robot radius.  The length is reported against the straight
-line, a lower bound of the optimum (the optimum itself needs an exact
-any-angle reference on the map, which this benchmark does not have yet).
+line and, on each pair's first and last frame, against the optimum's
+lower bound on that snapshot (:mod:`benchlib.map_reference`: a visibility
+graph around the walls and the frame's movers, all grown by at most the
+robot radius), so ``len/opt`` can only overstate SEPSO's excess.
 
 Settings (16 waypoints, 16 samples a segment) were chosen on the shipped
 scenarios' own start and goal; the pairs here come from ``--seed`` (1000 by
@@ -39,6 +41,7 @@ from sepso_sim import scenario as scenario_io
 from sepso_sim.dynamic_scene import DynamicScene
 
 from benchlib.cli import add_run_args, apply_threads, write_json
+from benchlib.map_reference import MapReference
 
 MAP_WAYPOINTS = 16
 
@@ -84,6 +87,13 @@ def touches(path, sim: DynamicScene, walls, radius: float) -> bool:
     return any(line.distance(Point(d.center)) <= d.radius + radius for d in sim.discs())
 
 
+def optimum_ratio(reference: MapReference, result, sim: DynamicScene, start, goal) -> float | None:
+    """SEPSO's length over the lower bound of this snapshot's optimum; None without a path or a reference."""
+    best = reference.shortest(start, goal, [o.polygon for o in sim.obstacles()],
+                              [(d.center, d.radius) for d in sim.discs()])
+    return result.length / best.length if best is not None and best.length > 0 else None
+
+
 def run_map(name: str, args) -> dict:
     scenario = scenario_io.load(name)
     grid = scenario.grid
@@ -92,8 +102,9 @@ def run_map(name: str, args) -> dict:
     warm = engine.warmup(Scene((), grid.bounds, radius, grid=free_grid(grid.bounds)))
     intake = intake_ms(grid, engine)
     walls = occupied_cells(grid)
+    reference = MapReference(grid, radius)
     rng = np.random.default_rng(args.seed)
-    first, replans, free, touching, ratio = [], [], 0, 0, []
+    first, replans, free, touching, ratio, to_optimum = [], [], 0, 0, [], []
     for start, goal in free_pairs(grid, rng, args.pairs, args.min_distance, radius + 0.3):
         sim = DynamicScene(scenario, velocity_change_rate=0.1, seed=int(rng.integers(1 << 31)))
         engine.reset()
@@ -104,6 +115,8 @@ def run_map(name: str, args) -> dict:
                 free += 1
                 touching += touches(result.waypoints, sim, walls, radius)
                 ratio.append(result.length / float(np.linalg.norm(goal - start)))
+                if k in (0, args.replans):
+                    to_optimum.append(optimum_ratio(reference, result, sim, start, goal))
             sim.step()
     f, r = np.array(first), np.array(replans)
     plans = len(first) + len(replans)
@@ -115,18 +128,26 @@ def run_map(name: str, args) -> dict:
             "free": free, "touching_shapely": touching,
             "length_over_straight_mean": float(np.mean(ratio)) if ratio else float("nan"),
             "length_over_straight_max": float(np.max(ratio)) if ratio else float("nan"),
+            **optimum_columns([r for r in to_optimum if r is not None]),
             "robot_radius": radius, "torch_threads": torch.get_num_threads()}
+
+
+def optimum_columns(ratios: list[float]) -> dict:
+    """Mean and largest length over the optimum's lower bound, and how many snapshots had one."""
+    return {"optimum_frames": len(ratios),
+            "length_over_optimum_mean": float(np.mean(ratios)) if ratios else float("nan"),
+            "length_over_optimum_max": float(np.max(ratios)) if ratios else float("nan")}
 
 
 def format_table(rows: list[dict]) -> str:
     head = (f"{'map':<10}{'cells':>9}{'intake ms':>10}{'first ms':>9}{'p95':>7}{'replan ms':>10}{'p99':>7}"
-            f"{'plans/s':>8}{'free':>9}{'touching':>9}{'len/line':>9}{'max':>6}")
+            f"{'plans/s':>8}{'free':>9}{'touching':>9}{'len/line':>9}{'len/opt':>8}{'max':>6}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['map']:<10}{r['cells']:>9}{r['intake_ms']:>10.0f}{r['first_ms_mean']:>9.1f}{r['first_ms_p95']:>7.1f}"
                      f"{r['replan_ms_mean']:>10.1f}{r['replan_ms_p99']:>7.1f}{r['replans_per_s']:>8.1f}"
                      f"{r['free']:>5}/{r['plans']:<3}{r['touching_shapely']:>9}{r['length_over_straight_mean']:>9.3f}"
-                     f"{r['length_over_straight_max']:>6.2f}")
+                     f"{r['length_over_optimum_mean']:>8.3f}{r['length_over_optimum_max']:>6.2f}")
     return "\n".join(lines)
 
 

@@ -58,14 +58,22 @@ class ShortestPath:
 
 def shortest_path(polygons: Sequence, start, goal, radius: float = 0.0) -> ShortestPath | None:
     """Shortest path from ``start`` to ``goal`` around ``polygons`` inflated by ``radius``; None if there is none."""
-    obstacles = merged_obstacles(polygons, radius)
+    return shortest_around(merged_obstacles(polygons, radius), start, goal)
+
+
+def shortest_around(obstacles, start, goal, blocked=None) -> ShortestPath | None:
+    """Shortest path around merged, prepared ``obstacles`` (a shapely geometry); None if there is none.
+
+    ``blocked(rings, a, b)`` says which segments enter an obstacle; the
+    default is this module's exact test, :func:`segments_blocked`.
+    """
     rings = make_rings(boundary_rings(obstacles))
     start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
     if shapely.contains_xy(obstacles, np.array([start[0], goal[0]]), np.array([start[1], goal[1]])).any():
         return None  # start or goal lies strictly inside an obstacle
     nodes, vertex_of = graph_nodes(rings, obstacles, start, goal)
     i, j = candidate_pairs(rings, nodes, vertex_of)
-    free = ~segments_blocked(rings, nodes[i], nodes[j])
+    free = ~(blocked or segments_blocked)(rings, nodes[i], nodes[j])
     order = dijkstra(len(nodes), i[free], j[free], np.linalg.norm(nodes[j[free]] - nodes[i[free]], axis=1))
     if order is None:
         return None
