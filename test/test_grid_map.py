@@ -166,6 +166,42 @@ def test_a_grid_route_snakes_through_the_gaps_and_keeps_the_radius():
     assert all(c is not None and grid.clearance[c] > 0.15 for c in cells)
 
 
+def test_the_grid_route_prior_is_clear_of_every_wall_at_the_radius():
+    from sepso_planner.engine.grid_route import route
+
+    grid = maze_map()
+    points = route(grid, (0.6, 1.0), (5.4, 3.0), 0.15, 16)
+    line = LineString(np.concatenate([[(0.6, 1.0)], points, [(5.4, 3.0)]]))
+    assert occupied_shape(grid).distance(line) > 0.15  # its legs too, not only its points: no corner is cut
+
+
+def test_the_grid_route_keeps_off_a_walker_when_another_way_is_open():
+    from sepso_planner.engine.grid_route import route
+
+    values = np.zeros((60, 60), dtype=np.int8)
+    values[20:40, 20:40] = 100  # a pillar in a 3 m room: a way round it above and below
+    grid = GridMap.from_values(values.reshape(-1), 60, 60, 0.05, (0.0, 0.0, 0.0))
+    start, goal = (0.4, 1.5), (2.6, 1.5)
+    free_way = route(grid, start, goal, 0.1, 8)
+    side = np.sign(free_way[:, 1].mean() - 1.5)  # the way the route takes round an empty room
+    walker = np.array([[1.5, 1.5 + side * 0.8, 0.3]])  # (x, y, reach) standing in that way
+    other = route(grid, start, goal, 0.1, 8, keep_off=walker)
+    assert np.sign(other[:, 1].mean() - 1.5) == -side
+    assert np.linalg.norm(other - walker[0, :2], axis=1).min() > 0.3 + 0.1
+    shut = np.array([[1.5, 2.55, 0.5], [1.5, 0.45, 0.5]])  # both ways shut: the walls alone decide
+    assert route(grid, start, goal, 0.1, 8, keep_off=shut) is not None
+
+
+def test_keep_corners_places_every_corner_and_spreads_the_rest_by_length():
+    from sepso_planner.engine.grid_route import keep_corners
+
+    corners = np.array([[0.0, 0.0], [3.0, 0.0], [3.0, 1.0]])  # legs of 3 m and 1 m
+    points = keep_corners(corners, 5)
+    assert any(np.allclose(p, (3.0, 0.0)) for p in points)
+    np.testing.assert_allclose(points, [[0.75, 0.0], [1.5, 0.0], [2.25, 0.0], [3.0, 0.0], [3.0, 0.5]])
+    assert keep_corners(np.array([[0, 0], [1, 0], [1, 1], [2, 1], [2, 2]], dtype=float), 2).shape == (2, 2)
+
+
 def test_no_grid_route_into_a_closed_room():
     from sepso_planner.engine.grid_route import route
 

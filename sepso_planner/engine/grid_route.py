@@ -10,7 +10,18 @@ seeds from the last path, as the paper says.
 The coarse grid keeps, per block of ``factor x factor`` cells, the smallest
 clearance in it (so a coarse cell is free only if all of it is), and its
 8-connected graph of free cells is built once per map, radius and factor;
-one route is one Dijkstra run in scipy's C code.
+one route is one Dijkstra run in scipy's C code.  The cells near the
+scene's other obstacles (``keep_off``: bounding circles of the moving boxes
+and walkers) are taken out of the graph for that route, so a path that a
+walker blocked is not rerouted through the walker.
+
+The cell chain is then pulled tight (from each kept point, the farthest
+later point in sight over free coarse cells), and the ``W`` waypoints keep
+every corner of the pulled route, the rest spread along its legs by
+length.  Straight legs over free coarse cells clear the walls, so the
+prior itself is free of them; spreading ``W`` points evenly along the
+unpulled chain instead cut the corners of about half the warehouse's
+routes through a shelf.
 """
 
 from __future__ import annotations
@@ -27,20 +38,52 @@ from .grid_map import GridMap
 MAX_COARSE_CELLS = 40_000  # about 200 x 200: a route costs a few milliseconds
 
 
-def route(grid: GridMap, start, goal, radius: float, waypoints: int) -> np.ndarray | None:
-    """``waypoints`` points ``(W, 2)`` evenly along the grid route from ``start`` to ``goal``; None if there is none."""
+def route(grid: GridMap, start, goal, radius: float, waypoints: int, keep_off=None) -> np.ndarray | None:
+    """``waypoints`` points ``(W, 2)`` along the grid route from ``start`` to ``goal``; None if there is none.
+
+    ``keep_off`` ``(M, 3)``: circles ``(x, y, reach)`` the route stays
+    ``radius`` clear of when it can; when they shut every way (or cover the
+    start or goal), the route is planned around the walls alone.
+    """
     graph = _graph(grid, float(radius))
-    a, b = graph.node_of(start), graph.node_of(goal)
-    if a is None or b is None:
+    free = graph.free_of(keep_off, radius)
+    chain = graph.chain(start, goal, free)
+    if chain is None and free is not graph.free:
+        free = graph.free
+        chain = graph.chain(start, goal, free)
+    if chain is None:
         return None
-    dist, pred = csgraph.dijkstra(graph.edges, indices=a, return_predecessors=True, directed=False)
-    if not math.isfinite(dist[b]):
-        return None
-    chain = [b]
-    while chain[-1] != a:
-        chain.append(pred[chain[-1]])
-    points = np.concatenate([[start], graph.centres[chain[::-1]][1:-1], [goal]])  # (K, 2)
-    return _evenly(points, waypoints)
+    points = np.concatenate([[start], graph.centres[_turns(chain)], [goal]])  # (K, 2)
+    return keep_corners(points[graph.pulled(points, free)], waypoints)
+
+
+def _turns(chain: np.ndarray) -> np.ndarray:
+    """The cells of ``chain`` ``(K,)`` (row-major indices) where it changes direction: a taut route bends only there."""
+    step = np.diff(chain)  # (K - 1,) index step: one value per direction
+    return chain[np.flatnonzero(step[1:] != step[:-1]) + 1]
+
+
+def keep_corners(corners: np.ndarray, count: int) -> np.ndarray:
+    """``count`` points ``(count, 2)`` strictly between the ends of polyline ``corners`` ``(K, 2)``, every corner kept.
+
+    The ``count - (K - 2)`` other points go to the legs in proportion to
+    their length (largest remainders first), evenly along each.  With more
+    corners than points, the points go evenly along the polyline instead.
+    """
+    inner = len(corners) - 2
+    seg = np.linalg.norm(np.diff(corners, axis=0), axis=1)  # (K - 1,)
+    if inner > count or seg.sum() == 0:
+        return _evenly(corners, count)
+    share = (count - inner) * seg / seg.sum()
+    per_leg = np.floor(share).astype(int)
+    per_leg[np.argsort(per_leg - share)[: count - inner - per_leg.sum()]] += 1  # largest remainders
+    points = []
+    for leg, n in enumerate(per_leg):
+        a, b = corners[leg], corners[leg + 1]
+        points += [a + (b - a) * (i + 1) / (n + 1) for i in range(n)]
+        if leg < inner:
+            points.append(b)
+    return np.array(points)
 
 
 def _evenly(points: np.ndarray, count: int) -> np.ndarray:
@@ -65,11 +108,12 @@ class _Graph:
         # A block's centre is within f·res/√2 of every point in it: the route needs that much more clearance.
         self.free = coarse > radius + f * grid.resolution / math.sqrt(2)
         self.shape, self.grid = (hc, wc), grid
+        self.size = size = f * grid.resolution
         rows, cols = np.mgrid[0:hc, 0:wc]
-        size = f * grid.resolution
         self.centres = np.stack([grid.origin[0] + (cols.ravel() + 0.5) * size,
                                  grid.origin[1] + (rows.ravel() + 0.5) * size], axis=1)  # (Hc·Wc, 2)
         self.edges = self._edges(size)
+        self._entry_rows = np.repeat(np.arange(hc * wc), np.diff(self.edges.indptr))  # (nnz,) row of each entry
 
     def _edges(self, size: float) -> sparse.csr_matrix:
         hc, wc = self.shape
@@ -85,17 +129,76 @@ class _Graph:
         n = hc * wc
         return sparse.csr_matrix((np.concatenate(weights), (np.concatenate(heads), np.concatenate(tails))), shape=(n, n))
 
-    def node_of(self, point) -> int | None:
-        """The free coarse cell of ``point``, or the nearest free one within two cells; None if none."""
-        size = self.factor * self.grid.resolution
-        col = math.floor((point[0] - self.grid.origin[0]) / size)
-        row = math.floor((point[1] - self.grid.origin[1]) / size)
+    def free_of(self, keep_off, radius: float) -> np.ndarray:
+        """The free coarse cells ``(Hc, Wc)`` less those within ``reach + radius`` of a ``keep_off`` circle."""
+        if keep_off is None or len(keep_off) == 0:
+            return self.free
+        free = self.free.copy()
+        hc, wc = self.shape
+        x0, y0 = self.grid.origin
+        for x, y, reach in np.asarray(keep_off, dtype=np.float64).reshape(-1, 3):
+            r = reach + radius + self.size / math.sqrt(2)  # a block's centre within r: some of the block may touch
+            c0, c1 = max(0, math.floor((x - r - x0) / self.size)), min(wc, math.ceil((x + r - x0) / self.size))
+            r0, r1 = max(0, math.floor((y - r - y0) / self.size)), min(hc, math.ceil((y + r - y0) / self.size))
+            if c0 >= c1 or r0 >= r1:
+                continue
+            cx = x0 + (np.arange(c0, c1) + 0.5) * self.size
+            cy = y0 + (np.arange(r0, r1) + 0.5) * self.size
+            free[r0:r1, c0:c1] &= (cx[None, :] - x) ** 2 + (cy[:, None] - y) ** 2 > r * r
+        return free
+
+    def chain(self, start, goal, free: np.ndarray) -> np.ndarray | None:
+        """The coarse cells ``(K,)`` of the shortest route over ``free`` cells, start's first; None if apart."""
+        a, b = self.node_of(start, free), self.node_of(goal, free)
+        if a is None or b is None:
+            return None
+        edges = self.edges
+        if free is not self.free:  # the kept-off cells' edges weigh infinity: Dijkstra never crosses them
+            flat = free.ravel()
+            weights = np.where(flat[self._entry_rows] & flat[edges.indices], edges.data, np.inf)
+            edges = sparse.csr_matrix((weights, edges.indices, edges.indptr), shape=edges.shape)
+        dist, pred = csgraph.dijkstra(edges, indices=a, return_predecessors=True, directed=False)
+        if not math.isfinite(dist[b]):
+            return None
+        cells = [b]
+        while cells[-1] != a:
+            cells.append(pred[cells[-1]])
+        return np.array(cells[::-1])
+
+    def pulled(self, points: np.ndarray, free: np.ndarray) -> list[int]:
+        """Indices of ``points`` ``(K, 2)`` that a taut route keeps: from each, the farthest later one in sight."""
+        kept = [0]
+        while kept[-1] < len(points) - 1:
+            i = kept[-1]
+            ahead = np.arange(i + 2, len(points))
+            seen = ahead[self.in_sight(points[i], points[ahead], free)]
+            kept.append(int(seen[-1]) if len(seen) else i + 1)
+        return kept
+
+    def in_sight(self, a: np.ndarray, ends: np.ndarray, free: np.ndarray) -> np.ndarray:
+        """``(J,)``: every sample of segment ``a -> ends[j]``, at most half a coarse cell apart, on a free cell."""
+        if len(ends) == 0:
+            return np.zeros(0, dtype=bool)
+        steps = int(np.ceil(2.0 * np.linalg.norm(ends - a, axis=1).max() / self.size)) + 1
+        t = np.linspace(0.0, 1.0, steps + 1)[None, :, None]  # (1, S, 1)
+        samples = a + t * (ends - a)[:, None, :]  # (J, S, 2)
+        col = np.floor((samples[..., 0] - self.grid.origin[0]) / self.size).astype(np.int64)
+        row = np.floor((samples[..., 1] - self.grid.origin[1]) / self.size).astype(np.int64)
+        hc, wc = self.shape
+        inside = (row >= 0) & (row < hc) & (col >= 0) & (col < wc)
+        on_free = free[np.clip(row, 0, hc - 1), np.clip(col, 0, wc - 1)] & inside
+        return on_free.all(axis=1)
+
+    def node_of(self, point, free: np.ndarray) -> int | None:
+        """The ``free`` coarse cell of ``point``, or the nearest free one within two cells; None if none."""
+        col = math.floor((point[0] - self.grid.origin[0]) / self.size)
+        row = math.floor((point[1] - self.grid.origin[1]) / self.size)
         hc, wc = self.shape
         best = None
         for dr in range(-2, 3):
             for dc in range(-2, 3):
                 r, c = row + dr, col + dc
-                if 0 <= r < hc and 0 <= c < wc and self.free[r, c]:
+                if 0 <= r < hc and 0 <= c < wc and free[r, c]:
                     d = dr * dr + dc * dc
                     if best is None or d < best[0]:
                         best = (d, r * wc + c)

@@ -207,7 +207,7 @@ class Planner:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=time.perf_counter() - t0)
         routed = scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius)
         if routed:
-            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints)
+            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints, scene.bounding_circles())
         self._prior_goal = goal
         lower, upper = self._search_box(scene)
         params = swarm.group_params(self.hyper, lower, upper)

@@ -289,6 +289,16 @@ class Scene:
         """Rows the scene needs: one per polygon edge, one per disc."""
         return sum(len(o.polygon) for o in self.obstacles) + len(self.discs)
 
+    def bounding_circles(self) -> np.ndarray:
+        """``(M, 3)`` circles ``(x, y, reach)``, one around each polygon (its vertices' mean) and each disc."""
+        circles = []
+        for obs in self.obstacles:
+            vertices = np.asarray(obs.polygon, dtype=np.float64)  # (V, 2)
+            centre = vertices.mean(axis=0)
+            circles.append((*centre, float(np.linalg.norm(vertices - centre, axis=1).max())))
+        circles += [(*d.center, d.radius) for d in self.discs]
+        return np.array(circles, dtype=np.float64).reshape(-1, 3)
+
     def edges(self, moving_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Rows start ``(E, 2)``, end ``(E, 2)``, obstacle velocity ``(E, 2)`` and reach ``(E,)``.
 
