@@ -32,29 +32,14 @@ import torch
 from shapely.geometry import LineString, Point, Polygon
 
 from sepso_planner.demo.shapely_check import occupied_cells
-from sepso_planner.engine.grid_map import GridMap, cell_capacity_for
+from sepso_planner.engine.grid_map import GridMap
 from sepso_planner.engine.planner import Planner
-from sepso_planner.engine.scene import Scene
-from sepso_planner.nodes import planner_params as pp
-from sepso_planner.nodes.planner_node import free_grid
 from sepso_sim import scenario as scenario_io
 from sepso_sim.dynamic_scene import DynamicScene
 
 from benchlib.cli import add_run_args, apply_threads, write_json
+from benchlib.map_engine import NODE_RADIUS, node_engine, warmed
 from benchlib.map_reference import MapReference
-
-MAP_WAYPOINTS = 16
-
-
-def node_engine(grid: GridMap, device: str, compile_: bool, particles: int | None) -> Planner:
-    """The planner node's engine for ``grid``: its defaults with use_map, 16 waypoints and the map's capacity."""
-    values = {p.name: p.default for p in pp.PARAMS} | {
-        "use_map": True, "waypoints": MAP_WAYPOINTS, "map_cell_capacity": cell_capacity_for(grid.occupied.size),
-        "device": device, "compile": compile_}
-    if particles:
-        values["particles"] = particles
-    return Planner(pp.engine_config(values, 64), pp.load_hyper(values))
-
 
 def intake_ms(grid: GridMap, engine: Planner) -> float:
     """What the node's intake does with a map message, timed: check, threshold, distance transform, upload."""
@@ -97,9 +82,9 @@ def optimum_ratio(reference: MapReference, result, sim: DynamicScene, start, goa
 def run_map(name: str, args) -> dict:
     scenario = scenario_io.load(name)
     grid = scenario.grid
-    engine = node_engine(grid, args.device, not args.no_compile, args.particles)
-    radius = next(p.default for p in pp.PARAMS if p.name == "robot_radius")  # the node's: 0.08 m
-    warm = engine.warmup(Scene((), grid.bounds, radius, grid=free_grid(grid.bounds)))
+    engine = node_engine(grid, args.device, not args.no_compile, **({"particles": args.particles} if args.particles else {}))
+    radius = NODE_RADIUS
+    warm = warmed(engine, grid, radius)
     intake = intake_ms(grid, engine)
     walls = occupied_cells(grid)
     reference = MapReference(grid, radius)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sepso_sim.follow import advance_along, remaining_after
+from sepso_sim.follow import advance_along, driven_along, remaining_after
 
 L_PATH = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
 
@@ -14,6 +14,14 @@ L_PATH = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]])
 )
 def test_advance_along_an_l_shaped_path(distance, expected):
     np.testing.assert_allclose(advance_along(L_PATH, distance), expected)
+
+
+def test_the_driven_part_keeps_the_corner_and_meets_what_remains():
+    driven, ahead = driven_along(L_PATH, 2.0), remaining_after(L_PATH, 2.0)
+    np.testing.assert_allclose(driven, [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])  # the corner, not the shortcut
+    np.testing.assert_allclose(ahead, [[1.0, 1.0], [1.0, 2.0]])
+    np.testing.assert_allclose(np.linalg.norm(np.diff(driven, axis=0), axis=1).sum(), 2.0)
+    np.testing.assert_allclose(driven_along(L_PATH, 0.5), [[0.0, 0.0], [0.5, 0.0]])
 
 
 def test_repeated_points_do_not_stop_the_robot():
