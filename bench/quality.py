@@ -9,6 +9,14 @@ OMPL's RRT* with a time budget equal to default SEPSO's mean plan time on
 that scenario.  Each plan is timed as one call (warm-up excluded).  Every
 returned path is checked outside the planners with shapely against the
 frame's obstacles; length ratios are per frame against the optimum.
+
+On the map scenarios (``depot``, ``warehouse``) SEPSO is the node's map
+engine (its defaults, 16 waypoints; ``benchlib.map_engine``), the
+optimum is the lower bound of ``benchlib.map_reference`` (a visibility
+graph around the walls and the frame's movers, walls built once and not
+timed, the movers' union timed per frame), RRT* sees the walls as one more
+prepared geometry, and the check includes the occupied cells.  With
+``--radius 0`` a map scenario plans for the node's robot radius (0.08 m).
 """
 
 from __future__ import annotations
@@ -30,12 +38,15 @@ from sepso_planner.engine.planner import Planner
 from sepso_sim import scenario as scenario_io
 
 from benchlib.cli import add_run_args, apply_threads, write_json
+from benchlib.map_engine import NODE_RADIUS, node_engine, warmed
+from benchlib.map_reference import MapReference
 from sepso_sim.frames import stepped_frames
 from benchlib.sampling_peer import SamplingPeer
-from sepso_planner.demo.shapely_check import path_collides
+from sepso_planner.demo.shapely_check import occupied_cells, path_collides
 from benchlib.visibility_graph import shortest_path
 
 SCENARIOS = ("paper", "crowded", "nonconvex", "large")
+MAP_SCENARIOS = ("depot", "warehouse")
 PLANNERS = ("sepso_default", "sepso_paper", "visibility_graph", "rrt_star")
 OPTIMUM = "visibility_graph"
 COLUMNS = (
@@ -68,10 +79,18 @@ def timed(plan: Callable, frames) -> list[Outcome]:
     return outcomes
 
 
-def sepso_plan(config: PlannerConfig, first_scene) -> Callable:
-    """A warmed-up persistent SEPSO planner as a plan function (no path unless status OK)."""
-    planner = Planner(config, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
-    planner.warmup(first_scene)
+def sepso_plan(config: PlannerConfig, first_scene, shortcut: bool = True) -> Callable:
+    """A warmed-up persistent SEPSO planner as a plan function (no path unless status OK).
+
+    Off a map, the engine of ``config``; on one, the node's map engine.
+    """
+    grid = first_scene.grid
+    if grid is None:
+        planner = Planner(config.with_changes(shortcut=shortcut), hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+        planner.warmup(first_scene)
+    else:
+        planner = node_engine(grid, config.device, config.compile, seed=config.seed, shortcut=shortcut)
+        warmed(planner, grid, first_scene.robot_radius)
 
     def plan(scene, start, goal):
         result = planner.plan(scene, start, goal)
@@ -86,15 +105,30 @@ def optimum_plan(scene, start, goal):
     return None if best is None else best.waypoints
 
 
+def map_optimum_plan(grid, radius: float) -> Callable:
+    """The map reference's lower-bound path per frame (its walls built here, once)."""
+    reference = MapReference(grid, radius)
+
+    def plan(scene, start, goal):
+        best = reference.shortest(start, goal, [o.polygon for o in scene.obstacles],
+                                  [(d.center, d.radius) for d in scene.discs])
+        return None if best is None else best.waypoints
+
+    return plan
+
+
 def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outcome]]:
     """Every planner of ``PLANNERS`` on ``frames``; RRT*'s budget is default SEPSO's mean time."""
     torch._dynamo.reset()  # a fresh compile cache per scenario: no recompile limit, no stale guards
+    first = frames[0][0]
+    grid = first.grid
     runs = {
-        "sepso_default": timed(sepso_plan(base, frames[0][0]), frames),
-        "sepso_paper": timed(sepso_plan(base.with_changes(shortcut=False), frames[0][0]), frames),
-        "visibility_graph": timed(optimum_plan, frames),
+        "sepso_default": timed(sepso_plan(base, first), frames),
+        "sepso_paper": timed(sepso_plan(base, first, shortcut=False), frames),
+        "visibility_graph": timed(optimum_plan if grid is None else map_optimum_plan(grid, first.robot_radius), frames),
     }
-    peer = SamplingPeer(float(np.mean([o.seconds for o in runs["sepso_default"]])), seed)
+    walls = None if grid is None else occupied_cells(grid).buffer(first.robot_radius)
+    peer = SamplingPeer(float(np.mean([o.seconds for o in runs["sepso_default"]])), seed, walls=walls)
     runs["rrt_star"] = timed(lambda *frame: peer.plan(*frame).waypoints, frames)
     return runs
 
@@ -104,8 +138,10 @@ def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: lis
     ms = 1e3 * np.array([o.seconds for o in outcomes])  # (F,)
     ratios = [o.length / best.length for o, best in zip(outcomes, optimum)
               if o.waypoints is not None and best.waypoints is not None and best.length > 0]
+    walls = None if frames[0][0].grid is None else occupied_cells(frames[0][0].grid)
     colliding = sum(
-        o.waypoints is not None and path_collides(o.waypoints, [ob.polygon for ob in scene.obstacles], scene.robot_radius)
+        o.waypoints is not None and path_collides(o.waypoints, [ob.polygon for ob in scene.obstacles], scene.robot_radius,
+                                                  scene.discs, walls)
         for o, (scene, _, _) in zip(outcomes, frames)
     )
     lengths = [o.length for o in outcomes if o.waypoints is not None]
@@ -182,8 +218,10 @@ def plot(runs: dict[str, dict[str, list[Outcome]]], rows: list[dict], path: Path
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--frames", type=int, default=200, help="frames per scenario (default 200)")
-    p.add_argument("--scenarios", default=",".join(SCENARIOS), help=f"comma-separated subset of {','.join(SCENARIOS)}")
-    p.add_argument("--radius", type=float, default=0.0, help="robot radius in metres (default 0)")
+    p.add_argument("--scenarios", default=",".join(SCENARIOS),
+                   help=f"comma-separated subset of {','.join(SCENARIOS + MAP_SCENARIOS)} (default {','.join(SCENARIOS)})")
+    p.add_argument("--radius", type=float, default=0.0,
+                   help=f"robot radius in metres (default 0; on a map 0 means the node's {NODE_RADIUS})")
     p.add_argument("--seed", type=int, default=0)
     add_run_args(p)
     p.add_argument("--out", default="bench/out/quality", help="folder for quality.csv and quality.png")
@@ -209,7 +247,8 @@ def main(argv=None) -> int:
     runs, rows = {}, []
     for name, scenario in scenarios.items():
         t0 = time.perf_counter()
-        frames = stepped_frames(scenario, args.frames, args.radius)
+        radius = args.radius or (NODE_RADIUS if scenario.grid is not None else 0.0)
+        frames = stepped_frames(scenario, args.frames, radius)
         runs[name] = run_scenario(frames, base, args.seed)
         rows += [summarise(name, p, runs[name][p], runs[name][OPTIMUM], frames) for p in PLANNERS]
         print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)

@@ -48,6 +48,18 @@ def test_one_frame_smoke_run_writes_table_csv_png_and_json(tmp_path, capsys):
     assert (out / "quality.png").stat().st_size > 0
 
 
+def test_on_a_map_sepso_is_never_below_the_reference_and_its_paths_clear_the_walls(tmp_path):
+    js = tmp_path / "rows.json"
+    rc = quality.main(["--frames", "2", "--scenarios", "depot", "--no-compile", "--threads", "1",
+                       "--out", str(tmp_path / "out"), "--json", str(js)])
+    assert rc == 0
+    rows = {r["planner"]: r for r in json.loads(js.read_text())}
+    sepso = rows["sepso_default"]
+    assert sepso["frames_no_path"] < 2 and sepso["frames_colliding"] == 0  # walls, boxes and walkers by shapely
+    assert sepso["length_ratio_to_optimum"] >= 1.0  # the reference is a lower bound
+    assert rows[quality.OPTIMUM]["frames_no_path"] == 0
+
+
 def test_unknown_scenario_is_a_clean_error(tmp_path, capsys):
     assert quality.main(["--frames", "1", "--scenarios", "no_such_scene", "--out", str(tmp_path)]) == 2
     assert "no_such_scene" in capsys.readouterr().err

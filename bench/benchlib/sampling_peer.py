@@ -6,11 +6,14 @@ tested on one shapely prepared geometry.  OMPL validates motions by checking
 states every ``resolution`` of the space's maximum extent, ten times finer
 than its default 1 %; a motion can still clip a corner thinner than that,
 which the benchmark's independent check then counts as a collision.
+On a map, the walls (its occupied cells grown by the robot radius) are one
+more prepared geometry, built once per peer, not per frame.
 The reported path is the one after ``PathSimplifier.simplifyMax``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +21,7 @@ import shapely
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
-from shapely.geometry import Polygon
+from shapely.geometry import Point, Polygon
 
 from sepso_planner.engine.scene import Scene
 
@@ -33,8 +36,9 @@ class SamplingPlan:
 
 
 def obstacle_geometry(scene: Scene):
-    """One prepared shapely geometry of all obstacles, grown by the robot radius."""
+    """One prepared shapely geometry of all obstacles (discs as polygons around them), grown by the robot radius."""
     shapes = [Polygon(o.polygon) for o in scene.obstacles]
+    shapes += [Point(*d.center).buffer(d.radius / math.cos(math.pi / 32)) for d in scene.discs]  # circumscribed: 32 sides
     union = shapely.union_all(shapes)
     if scene.robot_radius > 0:
         union = union.buffer(scene.robot_radius)
@@ -45,11 +49,15 @@ def obstacle_geometry(scene: Scene):
 class SamplingPeer:
     """RRT* with a fixed time budget per plan (a fresh tree every frame)."""
 
-    def __init__(self, budget_s: float, seed: int = 0, resolution: float = RESOLUTION):
+    def __init__(self, budget_s: float, seed: int = 0, resolution: float = RESOLUTION, walls=None):
+        """``walls``: a map's occupied cells as one shapely geometry, already grown by the robot radius."""
         ou.setLogLevel(ou.LOG_NONE)
         ou.RNG.setSeed(seed + 1)  # OMPL reserves 0; only a call before its first sampler takes effect
         self.budget_s = budget_s
         self.resolution = resolution
+        self.walls = walls
+        if walls is not None:
+            shapely.prepare(walls)
 
     def plan(self, scene: Scene, start, goal) -> SamplingPlan:
         """Plan ``start`` to ``goal`` through ``scene`` within the budget, then simplify."""
@@ -62,7 +70,12 @@ class SamplingPeer:
             bounds.setHigh(axis, high)
         space.setBounds(bounds)
         si = ob.SpaceInformation(space)
-        si.setStateValidityChecker(lambda s: not shapely.intersects_xy(obstacles, s[0], s[1]))
+        walls = self.walls
+        if walls is None:
+            si.setStateValidityChecker(lambda s: not shapely.intersects_xy(obstacles, s[0], s[1]))
+        else:
+            si.setStateValidityChecker(lambda s: not (shapely.intersects_xy(obstacles, s[0], s[1])
+                                                      or shapely.intersects_xy(walls, s[0], s[1])))
         si.setStateValidityCheckingResolution(self.resolution)
         si.setup()
         pdef = ob.ProblemDefinition(si)

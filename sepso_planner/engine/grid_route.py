@@ -16,12 +16,13 @@ and walkers) are taken out of the graph for that route, so a path that a
 walker blocked is not rerouted through the walker.
 
 The cell chain is then pulled tight (from each kept point, the farthest
-later point in sight over free coarse cells), and the ``W`` waypoints keep
-every corner of the pulled route, the rest spread along its legs by
-length.  Straight legs over free coarse cells clear the walls, so the
-prior itself is free of them; spreading ``W`` points evenly along the
-unpulled chain instead cut the corners of about half the warehouse's
-routes through a shelf.
+later point in sight: over free coarse cells, or keeping a free coarse
+cell's clearance on the map itself, and off the movers' cells), and the
+``W`` waypoints keep every corner of the pulled route, the rest going to
+its longest legs.  Legs in sight clear the walls, so the prior itself is
+free of them; spreading ``W`` points evenly along the unpulled chain
+instead cut the corners of about half the warehouse's routes through a
+shelf.
 """
 
 from __future__ import annotations
@@ -66,17 +67,19 @@ def _turns(chain: np.ndarray) -> np.ndarray:
 def keep_corners(corners: np.ndarray, count: int) -> np.ndarray:
     """``count`` points ``(count, 2)`` strictly between the ends of polyline ``corners`` ``(K, 2)``, every corner kept.
 
-    The ``count - (K - 2)`` other points go to the legs in proportion to
-    their length (largest remainders first), evenly along each.  With more
-    corners than points, the points go evenly along the polyline instead.
+    The ``count - (K - 2)`` other points go one by one to the leg whose
+    pieces are longest, evenly along each: the engine's sampled check
+    asks more clearance of a longer segment, so the longest one is what
+    matters.  With more corners than points, the points go evenly along
+    the polyline instead.
     """
     inner = len(corners) - 2
     seg = np.linalg.norm(np.diff(corners, axis=0), axis=1)  # (K - 1,)
     if inner > count or seg.sum() == 0:
         return _evenly(corners, count)
-    share = (count - inner) * seg / seg.sum()
-    per_leg = np.floor(share).astype(int)
-    per_leg[np.argsort(per_leg - share)[: count - inner - per_leg.sum()]] += 1  # largest remainders
+    per_leg = np.zeros(len(seg), dtype=int)
+    for _ in range(count - inner):
+        per_leg[np.argmax(seg / (per_leg + 1))] += 1
     points = []
     for leg, n in enumerate(per_leg):
         a, b = corners[leg], corners[leg + 1]
@@ -84,6 +87,13 @@ def keep_corners(corners: np.ndarray, count: int) -> np.ndarray:
         if leg < inner:
             points.append(b)
     return np.array(points)
+
+
+def _samples(a: np.ndarray, ends: np.ndarray, spacing: float) -> np.ndarray:
+    """Points ``(J, S, 2)`` along each segment ``a -> ends[j]``, at most ``spacing`` apart, both ends included."""
+    steps = int(np.ceil(np.linalg.norm(ends - a, axis=1).max() / spacing)) + 1
+    t = np.linspace(0.0, 1.0, steps + 1)[None, :, None]  # (1, S, 1)
+    return a + t * (ends - a)[:, None, :]
 
 
 def _evenly(points: np.ndarray, count: int) -> np.ndarray:
@@ -106,7 +116,8 @@ class _Graph:
         padded[:h, :w] = grid.clearance
         coarse = padded.reshape(hc, f, wc, f).min(axis=(1, 3))  # (Hc, Wc) the least clearance in each block
         # A block's centre is within f·res/√2 of every point in it: the route needs that much more clearance.
-        self.free = coarse > radius + f * grid.resolution / math.sqrt(2)
+        self.clearance = radius + f * grid.resolution / math.sqrt(2)
+        self.free = coarse > self.clearance
         self.shape, self.grid = (hc, wc), grid
         self.size = size = f * grid.resolution
         rows, cols = np.mgrid[0:hc, 0:wc]
@@ -167,27 +178,51 @@ class _Graph:
 
     def pulled(self, points: np.ndarray, free: np.ndarray) -> list[int]:
         """Indices of ``points`` ``(K, 2)`` that a taut route keeps: from each, the farthest later one in sight."""
+        kept_off = None if free is self.free else self.free & ~free  # (Hc, Wc) the cells near the movers
         kept = [0]
         while kept[-1] < len(points) - 1:
             i = kept[-1]
             ahead = np.arange(i + 2, len(points))
-            seen = ahead[self.in_sight(points[i], points[ahead], free)]
+            seen = ahead[self.in_sight(points[i], points[ahead], kept_off)]
             kept.append(int(seen[-1]) if len(seen) else i + 1)
         return kept
 
-    def in_sight(self, a: np.ndarray, ends: np.ndarray, free: np.ndarray) -> np.ndarray:
-        """``(J,)``: every sample of segment ``a -> ends[j]``, at most half a coarse cell apart, on a free cell."""
+    def in_sight(self, a: np.ndarray, ends: np.ndarray, kept_off: np.ndarray | None) -> np.ndarray:
+        """``(J,)``: segment ``a -> ends[j]`` keeps the route's clearance and stays off the movers' cells.
+
+        Two ways to know, either is enough: samples half a coarse cell apart
+        all on free coarse cells (a block's every point has the clearance),
+        or samples two map cells apart whose own clearance on the map
+        exceeds a free block's plus half the spacing (no staircase: a leg
+        may pass a pillar as closely as a block centre would).
+        """
         if len(ends) == 0:
             return np.zeros(0, dtype=bool)
-        steps = int(np.ceil(2.0 * np.linalg.norm(ends - a, axis=1).max() / self.size)) + 1
-        t = np.linspace(0.0, 1.0, steps + 1)[None, :, None]  # (1, S, 1)
-        samples = a + t * (ends - a)[:, None, :]  # (J, S, 2)
-        col = np.floor((samples[..., 0] - self.grid.origin[0]) / self.size).astype(np.int64)
-        row = np.floor((samples[..., 1] - self.grid.origin[1]) / self.size).astype(np.int64)
-        hc, wc = self.shape
-        inside = (row >= 0) & (row < hc) & (col >= 0) & (col < wc)
-        on_free = free[np.clip(row, 0, hc - 1), np.clip(col, 0, wc - 1)] & inside
-        return on_free.all(axis=1)
+        return self._on_free_blocks(a, ends, kept_off) | self._on_clear_cells(a, ends, kept_off)
+
+    def _on_free_blocks(self, a: np.ndarray, ends: np.ndarray, kept_off: np.ndarray | None) -> np.ndarray:
+        samples = _samples(a, ends, self.size / 2)  # (J, S, 2)
+        row, col, inside = self._cells(samples, self.size, self.shape)
+        ok = inside & self.free[row, col]
+        if kept_off is not None:
+            ok &= ~kept_off[row, col]
+        return ok.all(axis=1)
+
+    def _on_clear_cells(self, a: np.ndarray, ends: np.ndarray, kept_off: np.ndarray | None) -> np.ndarray:
+        spacing = 2.0 * self.grid.resolution
+        samples = _samples(a, ends, spacing)  # (J, S, 2)
+        row, col, inside = self._cells(samples, self.grid.resolution, self.grid.shape)
+        ok = inside & (self.grid.clearance[row, col] > self.clearance + spacing / 2)
+        if kept_off is not None:
+            ok &= ~kept_off[row // self.factor, col // self.factor]
+        return ok.all(axis=1)
+
+    def _cells(self, samples: np.ndarray, size: float, shape) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Row and column (clipped) of each sample on a grid of ``size`` cells and ``shape``, and whether it is on it."""
+        col = np.floor((samples[..., 0] - self.grid.origin[0]) / size).astype(np.int64)
+        row = np.floor((samples[..., 1] - self.grid.origin[1]) / size).astype(np.int64)
+        inside = (row >= 0) & (row < shape[0]) & (col >= 0) & (col < shape[1])
+        return np.clip(row, 0, shape[0] - 1), np.clip(col, 0, shape[1] - 1), inside
 
     def node_of(self, point, free: np.ndarray) -> int | None:
         """The ``free`` coarse cell of ``point``, or the nearest free one within two cells; None if none."""
