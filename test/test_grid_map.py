@@ -221,3 +221,16 @@ def test_on_a_maze_the_planner_starts_from_the_grid_route_and_finds_the_snaking_
     assert occupied_shape(grid).distance(LineString(result.waypoints)) > scene.robot_radius
     moved = planner.plan(scene, (0.6, 1.0), (3.0, 2.0))  # the goal jumps between the walls: a new route
     assert moved.ok and moved.collision_free and moved.waypoints[:, 1].max() > 3.2 - scene.robot_radius
+
+
+def test_the_warehouse_route_takes_the_shorter_diagonal_way_round_the_shelf():
+    from sepso_sim import scenario as scenario_io
+    from sepso_planner.engine.grid_route import route
+
+    warehouse = scenario_io.load("warehouse")
+    start, goal = np.array(warehouse.start.position), np.array(warehouse.goal.position)
+    full = np.concatenate([[start], route(warehouse.grid, start, goal, 0.08, 16), [goal]])
+    # round the shelf's left end, diagonally: 25.5 m; 8 neighbours alone measure that way long and took the
+    # axis-aligned way round its right end, 26.5 m (the optimum's lower bound is 24.55 m)
+    assert full[full[:, 0] < 0.0, 1].max() > 9.0  # up past the shelf's left end (the right-hand way stays below 6.1)
+    assert np.linalg.norm(np.diff(full, axis=0), axis=1).sum() < 26.0

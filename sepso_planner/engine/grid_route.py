@@ -9,7 +9,7 @@ seeds from the last path, as the paper says.
 
 The coarse grid keeps, per block of ``factor x factor`` cells, the smallest
 clearance in it (so a coarse cell is free only if all of it is), and its
-8-connected graph of free cells is built once per map, radius and factor;
+16-connected graph of free cells (:data:`MOVES`) is built once per map, radius and factor;
 one route is one Dijkstra run in scipy's C code.  The cells near the
 scene's other obstacles (``keep_off``: bounding circles of the moving boxes
 and walkers) are taken out of the graph for that route, so a path that a
@@ -37,6 +37,12 @@ from scipy.sparse import csgraph
 from .grid_map import GridMap
 
 MAX_COARSE_CELLS = 40_000  # about 200 x 200: a route costs a few milliseconds
+# The graph's moves, each pair once: a step (rows, columns) and the blocks it crosses on the way, which
+# must be free too.  Knight moves besides the 8 neighbours: the route's length is then at most 2.7 %
+# above the straight line's in any direction, not 8.2 %, so Dijkstra does not prefer an axis-aligned
+# detour round a shelf to the shorter diagonal way round its other end.
+MOVES = (((0, 1), ()), ((1, 0), ()), ((1, 1), ()), ((1, -1), ()),
+         ((1, 2), ((0, 1), (1, 1))), ((2, 1), ((1, 0), (1, 1))), ((1, -2), ((0, -1), (1, -1))), ((2, -1), ((1, 0), (1, -1))))
 
 
 def route(grid: GridMap, start, goal, radius: float, waypoints: int, keep_off=None) -> np.ndarray | None:
@@ -127,18 +133,22 @@ class _Graph:
         self._entry_rows = np.repeat(np.arange(hc * wc), np.diff(self.edges.indptr))  # (nnz,) row of each entry
 
     def _edges(self, size: float) -> sparse.csr_matrix:
+        """Each free pair of :data:`MOVES`, both ways, weighted by its centre distance (``size`` a block's side)."""
         hc, wc = self.shape
-        index = np.arange(hc * wc).reshape(hc, wc)
+        pad = np.zeros((hc + 4, wc + 4), dtype=bool)  # two blocks of nothing round the grid: no bounds checks
+        pad[2:-2, 2:-2] = self.free
+        rows, cols = np.nonzero(self.free)
         heads, tails, weights = [], [], []
-        for dr, dc in ((0, 1), (1, 0), (1, 1), (1, -1)):  # each neighbour pair once: (r, c) and (r + dr, c + dc)
-            lo, hi = max(0, -dc), wc - max(0, dc)  # the columns c whose neighbour c + dc is on the grid
-            a, b = index[:hc - dr, lo:hi], index[dr:, lo + dc:hi + dc]
-            both = self.free.ravel()[a.ravel()] & self.free.ravel()[b.ravel()]
-            heads.append(a.ravel()[both])
-            tails.append(b.ravel()[both])
-            weights.append(np.full(both.sum(), size * math.hypot(dr, dc)))
-        n = hc * wc
-        return sparse.csr_matrix((np.concatenate(weights), (np.concatenate(heads), np.concatenate(tails))), shape=(n, n))
+        for (dr, dc), via in MOVES:
+            ok = pad[rows + 2 + dr, cols + 2 + dc]
+            for vr, vc in via:
+                ok &= pad[rows + 2 + vr, cols + 2 + vc]
+            heads.append(rows[ok] * wc + cols[ok])
+            tails.append((rows[ok] + dr) * wc + cols[ok] + dc)
+            weights.append(np.full(ok.sum(), size * math.hypot(dr, dc)))
+        n, h, t, w = hc * wc, np.concatenate(heads), np.concatenate(tails), np.concatenate(weights)
+        # both directions stored: Dijkstra runs directed, with no symmetrising copy per route
+        return sparse.csr_matrix((np.concatenate([w, w]), (np.concatenate([h, t]), np.concatenate([t, h]))), shape=(n, n))
 
     def free_of(self, keep_off, radius: float) -> np.ndarray:
         """The free coarse cells ``(Hc, Wc)`` less those within ``reach + radius`` of a ``keep_off`` circle."""
@@ -168,7 +178,7 @@ class _Graph:
             flat = free.ravel()
             weights = np.where(flat[self._entry_rows] & flat[edges.indices], edges.data, np.inf)
             edges = sparse.csr_matrix((weights, edges.indices, edges.indptr), shape=edges.shape)
-        dist, pred = csgraph.dijkstra(edges, indices=a, return_predecessors=True, directed=False)
+        dist, pred = csgraph.dijkstra(edges, indices=a, return_predecessors=True, directed=True)
         if not math.isfinite(dist[b]):
             return None
         cells = [b]
