@@ -29,6 +29,9 @@ from sepso_sim.frames import stepped_frames
 from sepso_planner.demo.shapely_check import path_collides
 
 
+STAGES = ("check", "route", "setup", "iterations", "finish")  # Planner.plan's stages, in order
+
+
 @dataclass(frozen=True)
 class Variant:
     """One row of the table: a hyper-parameter set and the switches that differ."""
@@ -70,9 +73,10 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
     """Plan every frame with a fresh planner and summarise."""
     planner = make_planner(variant, base)
     planner.warmup(frames[0][0])
-    lengths, times, iters, free, free_shapely = [], [], [], 0, 0
+    lengths, times, iters, free, free_shapely, stages = [], [], [], 0, 0, []
     for scene, start, goal in frames:
         result = planner.plan(scene, start, goal)
+        stages.append(result.stages)
         lengths.append(result.length)
         times.append(result.elapsed_s)
         iters.append(result.iterations)
@@ -91,7 +95,20 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
         "frames_collision_free_shapely": int(free_shapely),
         "device": str(planner.device),
         "torch_threads": torch.get_num_threads(),
+        "stage_ms": {name: 1e3 * float(np.mean([st.get(name, 0.0) for st in stages])) for name in STAGES},
     }
+
+
+def format_profile(rows: list[dict]) -> str:
+    """Mean milliseconds per plan in each stage of ``Planner.plan``, and per iteration."""
+    head = f"{'variant':<12}" + "".join(f"{name:>12}" for name in STAGES) + f"{'per iter':>10}{'total':>9}"
+    lines = [head, "-" * len(head)]
+    for r in rows:
+        ms = r["stage_ms"]
+        per_iteration = ms["iterations"] / r["iterations_per_frame"] if r["iterations_per_frame"] else float("nan")
+        lines.append(f"{r['variant']:<12}" + "".join(f"{ms[name]:>12.3f}" for name in STAGES)
+                     + f"{per_iteration:>10.3f}{sum(ms.values()):>9.3f}")
+    return "\n".join(lines)
 
 
 def format_table(rows: list[dict]) -> str:
@@ -115,6 +132,7 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--variants", default=",".join(VARIANTS), help=f"comma-separated subset of {','.join(VARIANTS)}")
     p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--profile", action="store_true", help="also print the mean ms of each stage of a plan")
     add_run_args(p)
     args = p.parse_args(argv)
     unknown = [v for v in args.variants.split(",") if v not in VARIANTS]
@@ -145,6 +163,8 @@ def main(argv=None) -> int:
         rows.append(run_variant(v, base, frames[:n]))
         print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     print(format_table(rows))
+    if args.profile:
+        print(format_profile(rows))
     write_json(rows, args.json)
     return 0
 

@@ -38,7 +38,7 @@ from sepso_planner.engine.planner import Planner
 from sepso_sim import scenario as scenario_io
 
 from benchlib.cli import add_run_args, apply_threads, write_json
-from benchlib.map_engine import NODE_RADIUS, node_engine, warmed
+from benchlib.map_engine import MAP_WAYPOINTS, NODE_RADIUS, node_engine, warmed
 from benchlib.map_reference import MapReference
 from sepso_sim.frames import stepped_frames
 from benchlib.sampling_peer import SamplingPeer
@@ -243,7 +243,8 @@ def main(argv=None) -> int:
         print(f"quality: {exc}", file=sys.stderr)
         return 2
     print(f"{args.frames} frames per scenario, G={base.groups} N={base.particles} W={base.waypoints}, "
-          f"device {base.torch_device()}, compile {base.compile}, {torch.get_num_threads()} torch threads", flush=True)
+          f"device {base.torch_device()}, compile {base.compile}, {torch.get_num_threads()} torch threads "
+          f"(on a map: the node's map engine, W={MAP_WAYPOINTS})", flush=True)
     runs, rows = {}, []
     for name, scenario in scenarios.items():
         t0 = time.perf_counter()

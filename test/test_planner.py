@@ -290,3 +290,15 @@ def test_a_plan_without_a_free_path_gives_up_at_max_plan_time():
         scene, (0.5, 0.5), (3.2, 3.2))
     assert limited.status.name == "NO_COLLISION_FREE_PATH" and limited.stop_reason == StopReason.PLAN_TIME_LIMIT
     assert limited.iterations < unlimited.iterations and limited.elapsed_s < unlimited.elapsed_s
+
+
+def test_a_plan_times_its_stages_and_a_refused_request_only_its_check():
+    from sepso_planner.engine.scene import Bounds, Obstacle, Scene
+
+    scene = Scene((Obstacle("box", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))),), Bounds(0.0, 0.0, 3.0, 3.0), 0.05)
+    planner = Planner(PlannerConfig(particles=10, compile=False), paper_hyper())
+    result = planner.plan(scene, (0.2, 0.2), (2.8, 2.8))
+    assert list(result.stages) == ["check", "route", "setup", "iterations", "finish"]
+    assert sum(result.stages.values()) == pytest.approx(result.elapsed_s, rel=0.05)
+    refused = planner.plan(scene, (1.5, 1.5), (2.8, 2.8))
+    assert list(refused.stages) == ["check"] and not refused.ok

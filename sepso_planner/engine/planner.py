@@ -20,6 +20,7 @@ prediction penalty wins.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import time
 from collections import deque
@@ -51,6 +52,11 @@ class FreeBest(NamedTuple):
     f: torch.Tensor  # ()
 
 
+def _stages(marks: list[tuple[str, float]]) -> dict[str, float]:
+    """Seconds of each stage from ``(name, perf_counter at its end)`` marks, the first one the start."""
+    return {name: t - before for (_, before), (name, t) in zip(marks, marks[1:])}
+
+
 def fold_free_best(best: FreeBest, x: torch.Tensor, fitness: torch.Tensor, q: torch.Tensor) -> FreeBest:
     """Keep the better of ``best`` and the fittest particle of ``x`` ``(D, G, N)`` with no contact."""
     d = x.shape[0]
@@ -68,6 +74,15 @@ def tensor_iteration(state, best, problem, params, w, r, lower, upper, alpha, be
     best = fold_free_best(best, state.x, fitness, q)
     state = swarm.move(state, params, w, r, lower, upper)
     return state, best
+
+
+class SearchSetup(NamedTuple):
+    """What a plan's search needs that stays put between frames: box ``(D,)``, group parameters, inertias."""
+
+    lower: torch.Tensor  # (D,)
+    upper: torch.Tensor  # (D,)
+    params: swarm.GroupParams
+    inertias: tuple  # iteration_budget tensors (1, G, 1): w at iteration k
 
 
 class Planner:
@@ -100,6 +115,7 @@ class Planner:
         self._prior_goal: np.ndarray | None = None  # (2,) the goal the previous path led to
         self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
         self._scalars: dict[str, tuple[float, torch.Tensor]] = {}  # role -> (value, () tensor holding it)
+        self._setup: tuple | None = None  # (key, SearchSetup) of the last bounds planned in
 
     @property
     def capacity(self) -> int:
@@ -197,31 +213,41 @@ class Planner:
         return time.perf_counter() - t0
 
     def plan(self, scene: Scene, start, goal) -> PlanResult:
-        """Plan from ``start`` to ``goal`` (metres) through ``scene``."""
-        t0 = time.perf_counter()
+        """Plan from ``start`` to ``goal`` (metres) through ``scene``.
+
+        The result's ``stages`` times each part: ``check`` (scene tensors and
+        the request check), ``route`` (a map's grid route), ``setup`` (search
+        box, group parameters, initial swarm), ``iterations`` and ``finish``
+        (polish and answer).
+        """
+        marks = [("start", time.perf_counter())]
+        t0 = marks[0][1]
         start = np.asarray(start, dtype=np.float64).reshape(2)
         goal = np.asarray(goal, dtype=np.float64).reshape(2)
         problem = self._problem_tensors(scene, start, goal)
         rejection = self._check_request(scene, problem, start, goal)
+        marks.append(("check", time.perf_counter()))
         if rejection is not None:
-            return PlanResult(rejection[0], message=rejection[1], elapsed_s=time.perf_counter() - t0)
+            return PlanResult(rejection[0], message=rejection[1], elapsed_s=marks[-1][1] - t0, stages=_stages(marks))
         routed = scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius)
         if routed:
             self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints, scene.bounding_circles())
         self._prior_goal = goal
-        lower, upper = self._search_box(scene)
-        params = swarm.group_params(self.hyper, lower, upper)
+        marks.append(("route", time.perf_counter()))
+        setup = self._setup_for(scene)
+        lower, upper, params = setup.lower, setup.upper, setup.params
         state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, routed))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         cfg = self.config
         deadline = t0 + cfg.time_budget_s if cfg.time_budget_s > 0 else math.inf
         give_up = t0 + cfg.max_plan_time_s if cfg.max_plan_time_s > 0 else math.inf
-        state, best, iterations, reason = self._run(state, best, problem, params, lower, upper, scene.robot_radius,
-                                                    deadline, give_up)
-        finish_t0 = time.perf_counter()
+        marks.append(("setup", time.perf_counter()))
+        state, best, iterations, reason = self._run(state, best, problem, setup, scene.robot_radius, deadline, give_up)
+        marks.append(("iterations", time.perf_counter()))
         result = self._result(state, best, problem, scene, iterations, reason, t0)
-        self._finish_s = time.perf_counter() - finish_t0
-        return result
+        marks.append(("finish", time.perf_counter()))
+        self._finish_s = marks[-1][1] - marks[-2][1]
+        return dataclasses.replace(result, stages=_stages(marks))
 
     # -- internals -------------------------------------------------------
 
@@ -309,7 +335,24 @@ class Planner:
                 x[:, 1, 0] = torch.as_tensor(line, dtype=self.dtype, device=self.device).clamp(lower, upper)
         return x, v
 
-    def _run(self, state, best, problem, params, lower, upper, radius, deadline: float, give_up: float = math.inf):
+    def _setup_for(self, scene: Scene) -> "SearchSetup":
+        """The search box, group parameters and inertia schedule for ``scene``'s bounds, built once per bounds.
+
+        They change only with the bounds, the waypoints, the iteration budget
+        or the hyper-parameter set (the node swaps the last two in place).
+        """
+        key = (scene.bounds, self.config.waypoints, self.config.iteration_budget, self.hyper)
+        held = self._setup
+        if held is None or held[0] != key:
+            lower, upper = self._search_box(scene)
+            params = swarm.group_params(self.hyper, lower, upper)
+            budget = self.config.iteration_budget
+            inertias = tuple(swarm.inertia(params, k, budget) for k in range(budget))  # one (1, G, 1) tensor each
+            held = (key, SearchSetup(lower, upper, params, inertias))
+            self._setup = held
+        return held[1]
+
+    def _run(self, state, best, problem, setup: "SearchSetup", radius, deadline: float, give_up: float = math.inf):
         """Iterate until AT, the time budget, the plan time limit or the iteration budget stops it.
 
         With a free path known, the budget stops the search once another
@@ -322,8 +365,9 @@ class Planner:
         last = time.perf_counter()
         budget = cfg.iteration_budget
         history: deque[float] = deque(maxlen=cfg.truncation_window)
+        params, lower, upper = setup.params, setup.lower, setup.upper
         for k in range(budget):
-            w = swarm.inertia(params, k, budget)
+            w = setup.inertias[k]
             r = self._uniform(3, 1, cfg.groups, cfg.particles)
             alpha, beta = self._scalar("alpha", cfg.alpha), self._scalar("beta", cfg.beta)
             state, best = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)

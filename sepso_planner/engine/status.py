@@ -46,6 +46,7 @@ class PlanResult:
     predicted_contacts: int = 0  # Q_p of the answer (moving-obstacle prediction; 0 when it is off)
     elapsed_s: float = 0.0
     message: str = ""
+    stages: dict = field(default_factory=dict)  # seconds per stage of the plan, in order (see Planner.plan)
 
     @property
     def ok(self) -> bool:

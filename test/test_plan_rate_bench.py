@@ -1,0 +1,19 @@
+"""The plan-rate benchmark runs end to end, and its profile accounts for the plan's time."""
+
+import json
+
+import pytest
+
+import plan_rate
+
+
+def test_a_small_run_prints_the_profile_and_its_stages_add_up_to_the_plan_time(tmp_path, capsys):
+    out = tmp_path / "rows.json"
+    assert plan_rate.main(["--frames", "3", "--variants", "SEPSO", "--no-compile", "--device", "cpu", "--profile",
+                           "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "per iter" in printed and "SEPSO" in printed
+    (row,) = json.loads(out.read_text())
+    stages = row["stage_ms"]
+    assert set(stages) == set(plan_rate.STAGES) and stages["iterations"] > 0 and stages["route"] < 0.5  # no map
+    assert sum(stages.values()) == pytest.approx(row["ms_per_frame"], rel=0.05)
