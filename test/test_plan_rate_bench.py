@@ -17,3 +17,4 @@ def test_a_small_run_prints_the_profile_and_its_stages_add_up_to_the_plan_time(t
     stages = row["stage_ms"]
     assert set(stages) == set(plan_rate.STAGES) and stages["iterations"] > 0 and stages["route"] < 0.5  # no map
     assert sum(stages.values()) == pytest.approx(row["ms_per_frame"], rel=0.05)
+    assert sum(row["polish_picks"].values()) == 3  # every frame's answer is accounted for

@@ -300,5 +300,6 @@ def test_a_plan_times_its_stages_and_a_refused_request_only_its_check():
     result = planner.plan(scene, (0.2, 0.2), (2.8, 2.8))
     assert list(result.stages) == ["check", "route", "setup", "iterations", "finish"]
     assert sum(result.stages.values()) == pytest.approx(result.elapsed_s, rel=0.05)
+    assert 0 <= result.polished_from <= planner.config.groups  # the best free particle or a group's best
     refused = planner.plan(scene, (1.5, 1.5), (2.8, 2.8))
     assert list(refused.stages) == ["check"] and not refused.ok

@@ -388,10 +388,10 @@ class Planner:
         radius = scene.robot_radius
         free = bool(torch.isfinite(best.f))
         x = best.x if free else state.tbest_x.reshape(-1)
-        full = None
+        full, picked = None, -1
         if free and self.config.shortcut:
             candidates = torch.cat([best.x[None], state.gbest_x[:, :, 0].T])[: self._candidate_count()]  # (C, D)
-            full = self._polish_best(candidates, problem, radius)
+            full, picked = self._polish_best(candidates, problem, radius)
         if full is None:  # no polish, or (never seen) no polished candidate passed: the raw path
             full = self._full_path(x[None], problem)[0].cpu().numpy().astype(np.float64)  # (W + 2, 2)
         # float32 search-box clipping can land a hair outside the float64 bounds; the next start must not
@@ -405,7 +405,7 @@ class Planner:
         return PlanResult(
             status=status, waypoints=full, length=length, fitness=fitness, iterations=iterations,
             collision_free=free, stop_reason=reason, predicted_contacts=predicted,
-            elapsed_s=time.perf_counter() - t0, message=message,
+            elapsed_s=time.perf_counter() - t0, message=message, polished_from=picked,
         )
 
     def _predicted_contacts(self, full: np.ndarray, problem: PathTensors, radius: float) -> tuple[int, float]:
@@ -427,11 +427,13 @@ class Planner:
         ends = problem.start.expand(c, 1, 2), problem.goal.expand(c, 1, 2)
         return torch.cat([ends[0], x.reshape(c, 2, w).transpose(1, 2), ends[1]], dim=1)
 
-    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> np.ndarray | None:
-        """The best polished candidate ``(C, D)`` that passes the exact check, or None if none does.
+    def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> tuple[np.ndarray | None, int]:
+        """The best polished candidate ``(C, D)`` that passes the exact check (None if none does), and its index.
 
         Best is shortest; with prediction, the raw candidates compete too and
-        best is the lowest length plus prediction penalty.
+        best is the lowest length plus prediction penalty (index ``C + i``:
+        candidate ``i`` unpolished).  The index comes back in the same host
+        read as the path.
         """
         raw = self._full_path(candidates, problem)  # (C, P, 2)
         done = self._polish(raw, problem.edges, radius, self.config.refine_rounds)
@@ -444,6 +446,6 @@ class Planner:
             scores = scores + prediction_penalty(px, py, problem.prediction, self._scalar("beta", self.config.beta), radius)
         scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,) or (2C,)
         pick = scores.argmin().view(1)
-        answer = torch.cat([scores.index_select(0, pick), paths.index_select(0, pick).reshape(-1)])
+        answer = torch.cat([scores.index_select(0, pick), pick.to(scores.dtype), paths.index_select(0, pick).reshape(-1)])
         answer = answer.cpu().numpy().astype(np.float64)
-        return answer[1:].reshape(-1, 2) if np.isfinite(answer[0]) else None
+        return (answer[2:].reshape(-1, 2), int(answer[1])) if np.isfinite(answer[0]) else (None, -1)
