@@ -19,7 +19,7 @@ def remaining_after(path: np.ndarray, distance: float) -> np.ndarray:
 def driven_along(path: np.ndarray, distance: float) -> np.ndarray:
     """The polyline ``(K, 2)`` the robot drives over those ``distance`` metres: ``path``'s start, its corners, the new position."""
     path, i, here = _split(path, distance)
-    return np.vstack([path[:i + 1], here])
+    return np.vstack([path[:i + 1], here]) if i < len(path) - 1 else path.copy()  # past the end: the whole path
 
 
 def advance_along(path: np.ndarray, distance: float) -> np.ndarray:

@@ -7,52 +7,117 @@ import pytest
 import torch
 
 import closed_loop
+from benchlib.graph_peers import GraphPeer
+from benchlib.loop_judge import Movers, touches
 from sepso_planner.engine.geometry import contact_count
+from sepso_planner.engine.status import PlanStatus
 
 SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
 
 
-def still(*polygons, discs=()) -> closed_loop.Movers:
+def still(*polygons, discs=()) -> Movers:
     """Movers at one instant: ``polygons`` and ``discs`` as ``(centre, radius)``."""
-    return closed_loop.Movers(list(polygons), np.array([c for c, _ in discs], dtype=float).reshape(-1, 2),
-                              np.array([r for _, r in discs], dtype=float))
+    return Movers(list(polygons), np.array([c for c, _ in discs], dtype=float).reshape(-1, 2),
+                  np.array([r for _, r in discs], dtype=float))
+
+
+def drove(*points, dt=1.0):
+    """Times and points of a drive at constant speed through ``points`` over ``dt`` seconds."""
+    pts = np.array(points, dtype=float)
+    arc = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    return (arc / arc[-1] * dt if arc[-1] > 0 else np.linspace(0.0, dt, len(pts))), pts
 
 
 def test_a_disc_driving_into_a_square_touches_it_and_one_passing_by_does_not():
-    args = dict(before=still(SQUARE), after=still(SQUARE), radius=0.05, substeps=10)
-    assert closed_loop.touches(np.array([[0.5, 1.5], [1.2, 1.5]]), **args)
-    assert not closed_loop.touches(np.array([[0.5, 0.5], [2.5, 0.5]]), **args)
+    assert touches(*drove((0.5, 1.5), (1.2, 1.5)), still(SQUARE), still(SQUARE), 0.05, 1.0)
+    assert not touches(*drove((0.5, 0.5), (2.5, 0.5)), still(SQUARE), still(SQUARE), 0.05, 1.0)
 
 
 def test_an_obstacle_sweeping_over_a_still_robot_is_a_collision():
-    robot = np.array([[2.5, 1.5], [2.5, 1.5]])
-    assert closed_loop.touches(robot, still(SQUARE), still(SQUARE + np.array([1.0, 0.0])), 0.05, 10)
-    assert closed_loop.touches(robot, still(discs=[((1.0, 1.5), 0.2)]), still(discs=[((3.0, 1.5), 0.2)]), 0.05, 10)
+    robot = drove((2.5, 1.5), (2.5, 1.5))
+    assert touches(*robot, still(SQUARE), still(SQUARE + np.array([1.0, 0.0])), 0.05, 1.0)
+    assert touches(*robot, still(discs=[((1.0, 1.5), 0.2)]), still(discs=[((3.0, 1.5), 0.2)]), 0.05, 1.0)
+    assert not touches(*robot, still(discs=[((1.0, 2.0), 0.2)]), still(discs=[((3.0, 2.0), 0.2)]), 0.05, 1.0)
+
+
+def test_a_thin_fast_obstacle_between_the_old_ten_instants_is_still_a_collision():
+    bar = np.array([[0.0, 0.0], [0.01, 0.0], [0.01, 3.0], [0.0, 3.0]])  # 1 cm wide, crossing 3 m in the frame
+    robot = drove((1.05, 1.5), (1.05, 1.5))  # at 0.3 m steps the bar is at 0.9 and 1.2: 14 cm off either way
+    assert touches(*robot, still(bar), still(bar + np.array([3.0, 0.0])), 0.05, 1.0)
+    assert not touches(*robot, still(bar), still(bar + np.array([0.5, 0.0])), 0.05, 1.0)  # stops short
+
+
+def test_the_robot_and_an_obstacle_crossing_the_same_point_at_different_times_do_not_touch():
+    square = SQUARE - np.array([1.0, 0.0])  # x 0-1, y 1-2, moving up 2 m; the robot crosses y 1.5 first
+    robot = drove((0.5, 0.0), (0.5, 3.0))
+    assert touches(*robot, still(square), still(square + np.array([0.0, 2.0])), 0.05, 1.0)  # they meet
+    away = drove((0.5, 3.0), (0.5, 3.0), (0.5, 3.0))  # standing above it all the frame: the square stops at y 4
+    assert touches(*away, still(square), still(square + np.array([0.0, 2.0])), 0.05, 1.0)
+    early = drove((0.5, -1.0), (0.5, -1.0))
+    assert not touches(*early, still(square), still(square + np.array([0.0, 2.0])), 0.05, 1.0)
 
 
 def test_the_robot_is_judged_on_the_corner_it_drove_round_not_on_the_shortcut():
-    corner = np.array([[0.0, 0.5], [0.97, 1.5], [0.0, 2.5]])  # out to 3 cm from the square's left side and back
-    assert closed_loop.touches(corner, still(SQUARE), still(SQUARE), 0.05, 10)
-    assert not closed_loop.touches(corner[[0, 2]], still(SQUARE), still(SQUARE), 0.05, 10)  # the chord misses it
+    corner = [(0.0, 0.5), (0.97, 1.5), (0.0, 2.5)]  # out to 3 cm from the square's left side and back
+    assert touches(*drove(*corner), still(SQUARE), still(SQUARE), 0.05, 1.0)
+    assert not touches(*drove(corner[0], corner[2]), still(SQUARE), still(SQUARE), 0.05, 1.0)  # the chord misses
 
 
-def test_a_wall_anywhere_along_the_drive_is_a_collision_between_the_instants():
+def test_a_wall_anywhere_along_the_drive_is_a_collision():
     from shapely.geometry import box
 
-    wall = box(1.0, 0.0, 1.01, 4.0)  # a 1 cm wall the 10 instants of a 2 m drive step over
-    drive = np.array([[0.0, 2.0], [2.0, 2.0]])
-    assert closed_loop.touches(drive, still(), still(), 0.05, 10, walls=wall)
-    assert not closed_loop.touches(drive, still(), still(), 0.05, 10)
+    wall = box(1.0, 0.0, 1.01, 4.0)
+    assert touches(*drove((0.0, 2.0), (2.0, 2.0)), still(), still(), 0.05, 1.0, walls=wall)
+    assert not touches(*drove((0.0, 2.0), (2.0, 2.0)), still(), still(), 0.05, 1.0)
+
+
+def test_a_drive_past_the_end_of_its_route_stands_there_for_the_rest_of_the_frame():
+    times, points, rest = closed_loop.drive(np.array([[0.0, 0.0], [1.0, 0.0]]), speed=0.5, duration=4.0)
+    np.testing.assert_allclose(times, [0.0, 2.0, 4.0])
+    np.testing.assert_allclose(points, [[0.0, 0.0], [1.0, 0.0], [1.0, 0.0]])
+    np.testing.assert_allclose(rest, [[1.0, 0.0]])
+
+
+def test_the_peers_plan_the_exact_path_and_the_swept_one_keeps_off_where_an_obstacle_is_going():
+    from sepso_planner.engine.scene import Bounds, Obstacle, Scene
+
+    box = Obstacle("box", ((1.5, 0.5), (2.5, 0.5), (2.5, 1.0), (1.5, 1.0)), velocity=(0.0, 0.5))  # moving up
+    scene = Scene((box,), Bounds(0.0, 0.0, 4.0, 4.0), 0.05)
+    snapshot = GraphPeer().plan(scene, (0.5, 1.5), (3.5, 1.5))
+    assert snapshot.ok and snapshot.length == pytest.approx(3.0)  # it passes above the box as it is now
+    swept = GraphPeer(horizon=2.0).plan(scene, (0.5, 1.5), (3.5, 1.5))  # the box will be at y 1.5-2.0
+    assert swept.ok and swept.length > 3.0
+    assert GraphPeer().plan(scene, (2.0, 0.7), (3.5, 1.5)).status == PlanStatus.START_IN_COLLISION
 
 
 def test_a_short_episode_reports_its_figures():
-    planner = closed_loop.make_planner("cpu", compile_=False)
     settings = closed_loop.LoopSettings(max_frames=3)
+    planner = closed_loop.make_planner("sepso", "cpu", False, settings)
     episode = closed_loop.run_episode(planner, closed_loop.make_world("random", 1, "random", settings), 1, settings)
     assert episode.frames <= 3 and len(episode.plan_ms) == episode.frames
-    row = closed_loop.summarise("random", "random", False, [episode], [1])
-    assert {"world", "mode", "prediction", "seeds", "arrival_rate", "collisions", "mean_time_to_goal_s",
+    row = closed_loop.summarise("random", "random", "sepso", [episode], [1])
+    assert {"world", "mode", "planner", "seeds", "arrival_rate", "collisions", "mean_time_to_goal_s",
             "mean_plan_ms"} <= set(row)
+
+
+def test_a_slow_planner_pays_for_its_slowness():
+    class Slow:  # the straight line, announced as taking the whole frame
+        def reset(self, seed=None):
+            pass
+
+        def plan(self, scene, start, goal):
+            from sepso_planner.engine.status import PlanResult
+
+            return PlanResult(PlanStatus.OK, waypoints=np.array([start, goal]), collision_free=True, elapsed_s=10.0)
+
+    settings = closed_loop.LoopSettings(max_frames=2, time_scale=1.0)
+    world = closed_loop.make_world("random", 1, "bounce", settings)
+    episode = closed_loop.run_episode(Slow(), world, 1, settings)
+    step = settings.speed * settings.dt
+    assert episode.travelled_m == pytest.approx(step)  # a frame behind: the first frame it stood, planning
+    instant = closed_loop.run_episode(Slow(), closed_loop.make_world("random", 1, "bounce", settings), 1,
+                                      closed_loop.replace(settings, time_scale=0.0))
+    assert instant.travelled_m == pytest.approx(2 * step)
 
 
 def test_a_map_episode_drives_the_node_engine_between_walls_and_movers():
@@ -60,10 +125,15 @@ def test_a_map_episode_drives_the_node_engine_between_walls_and_movers():
     world = closed_loop.make_world("depot", 1000, "bounce", settings)
     assert world.walls is not None and len(world.sim.discs()) == 5 and len(world.sim.obstacles()) == 5
     assert np.linalg.norm(world.goal - world.start) >= 10.0
-    planner = closed_loop.make_planner("cpu", False, 4.0, settings, world="depot")
+    planner = closed_loop.make_planner("sepso_prediction", "cpu", False, settings, world="depot")
     assert planner.config.grid_capacity and planner.config.waypoints == 16 and planner.config.predicts
     episode = closed_loop.run_episode(planner, world, 1000, settings)
     assert episode.frames == 4 and not episode.collided and episode.travelled_m > 0
+
+
+def test_the_crowd_mode_has_sixteen_movers():
+    world = closed_loop.make_world("random", 3, "crowd", closed_loop.LoopSettings())
+    assert sum(o.velocity != (0.0, 0.0) for o in world.sim.obstacles()) == 16
 
 
 def square_scene(radius=0.08):
@@ -87,7 +157,7 @@ def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
 
 
 def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
-    planner = closed_loop.make_planner("cpu", compile_=False, horizon=4.0)
+    planner = closed_loop.make_planner("sepso_prediction", "cpu", False)
     assert planner.config.predicts and planner.config.robot_speed == closed_loop.LoopSettings.speed
 
 
@@ -97,8 +167,9 @@ def test_the_benchmark_prints_and_writes_both_settings(tmp_path, capsys):
             "--json", str(out)]
     assert closed_loop.main(argv) == 0
     rows = json.loads(out.read_text())
-    assert [(r["world"], r["mode"], r["prediction"]) for r in rows] == [("random", "bounce", False), ("random", "bounce", True)]
-    assert rows[0]["first_seed"] == 1000
+    assert [(r["world"], r["mode"], r["planner"]) for r in rows] == [("random", "bounce", "sepso"),
+                                                                    ("random", "bounce", "sepso_prediction")]
+    assert rows[0]["first_seed"] == 1000 and rows[0]["common_seeds"] <= 1
     assert "arrived" in capsys.readouterr().out
 
 
@@ -106,7 +177,7 @@ def test_the_benchmark_prints_and_writes_both_settings(tmp_path, capsys):
                                         ((2.04, 0.5), (2.04, 2.5)), ((1.2, 1.2), (1.8, 1.8))])
 def test_the_disc_check_agrees_with_the_engine_on_still_obstacles(start, end):
     radius = 0.05
-    shapely_says = closed_loop.touches(np.array([start, end]), still(SQUARE), still(SQUARE), radius, 50)
+    shapely_says = touches(*drove(start, end), still(SQUARE), still(SQUARE), radius, 1.0)
     tensors = square_scene(radius).to_tensors(16, "cpu", torch.float64)
     engine_says = bool(contact_count(torch.tensor([[start, end]], dtype=torch.float64), tensors.edges, radius)[0] > 0)
     assert shapely_says == engine_says
