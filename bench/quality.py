@@ -3,10 +3,12 @@
 
 For each scenario, N frames are stepped once and given to every planner:
 SEPSO with the default configuration and with the paper's (no shortcut),
-each one persistent planner across the frames (PI uses the previous frame);
-the exact shortest path by a visibility graph rebuilt every frame; and
-OMPL's RRT* with a time budget equal to default SEPSO's mean plan time on
-that scenario.  Each plan is timed as one call (warm-up excluded).  Every
+each one persistent planner across the frames (PI uses the previous frame:
+warm, compiled); the exact shortest path by a visibility graph rebuilt
+every frame (cold); and OMPL's RRT* (a fresh tree every frame, cold) with
+time budgets of 1, 3 and 10 times default SEPSO's mean plan time on that
+scenario, its set-up untimed.  Each plan is timed as one call (warm-up
+excluded).  Every
 returned path is checked outside the planners with shapely against the
 frame's obstacles; length ratios are per frame against the optimum.
 
@@ -41,13 +43,14 @@ from benchlib.cli import add_run_args, apply_threads, write_json
 from benchlib.map_engine import MAP_WAYPOINTS, NODE_RADIUS, node_engine, warmed
 from benchlib.map_reference import MapReference
 from sepso_sim.frames import stepped_frames
-from benchlib.sampling_peer import SamplingPeer
+from benchlib.sampling_peer import CIRCUMSCRIBED, SamplingPeer
 from sepso_planner.demo.shapely_check import occupied_cells, path_collides
 from benchlib.visibility_graph import shortest_path
 
 SCENARIOS = ("paper", "crowded", "nonconvex", "large")
 MAP_SCENARIOS = ("depot", "warehouse")
-PLANNERS = ("sepso_default", "sepso_paper", "visibility_graph", "rrt_star")
+RRT_BUDGETS = (1, 3, 10)  # RRT*'s time budget, in multiples of default SEPSO's mean plan time on the scenario
+PLANNERS = ("sepso_default", "sepso_paper", "visibility_graph", *(f"rrt_star_{k}x" for k in RRT_BUDGETS))
 OPTIMUM = "visibility_graph"
 COLUMNS = (
     "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s", "mean_length_m",
@@ -100,8 +103,8 @@ def sepso_plan(config: PlannerConfig, first_scene, shortcut: bool = True) -> Cal
 
 
 def optimum_plan(scene, start, goal):
-    """The visibility graph's exact shortest path, rebuilt from scratch for this frame."""
-    best = shortest_path([o.polygon for o in scene.obstacles], start, goal, scene.robot_radius)
+    """The visibility graph's exact shortest path inside the planning bounds, rebuilt from scratch for this frame."""
+    best = shortest_path([o.polygon for o in scene.obstacles], start, goal, scene.robot_radius, scene.bounds)
     return None if best is None else best.waypoints
 
 
@@ -127,9 +130,11 @@ def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outco
         "sepso_paper": timed(sepso_plan(base, first, shortcut=False), frames),
         "visibility_graph": timed(optimum_plan if grid is None else map_optimum_plan(grid, first.robot_radius), frames),
     }
-    walls = None if grid is None else occupied_cells(grid).buffer(first.robot_radius)
-    peer = SamplingPeer(float(np.mean([o.seconds for o in runs["sepso_default"]])), seed, walls=walls)
-    runs["rrt_star"] = timed(lambda *frame: peer.plan(*frame).waypoints, frames)
+    walls = None if grid is None else occupied_cells(grid).buffer(first.robot_radius * CIRCUMSCRIBED)
+    sepso_s = float(np.mean([o.seconds for o in runs["sepso_default"]]))
+    for k in RRT_BUDGETS:
+        peer = SamplingPeer(k * sepso_s, seed, walls=walls)
+        runs[f"rrt_star_{k}x"] = [Outcome(plan.solve_s, plan.waypoints) for plan in (peer.plan(*f) for f in frames)]
     return runs
 
 

@@ -97,3 +97,14 @@ def test_shipped_frames_give_a_path_that_enters_no_obstacle(name):
         best = shortest_path(polygons, start, goal)
         assert best is not None and not enters_interior(best.waypoints, polygons)
         assert best.length >= math.dist(start, goal) - 1e-12
+
+
+def test_bounds_keep_the_path_inside_as_the_search_box_keeps_sepso():
+    from sepso_planner.engine.scene import Bounds
+
+    wall = [(1.0, -1.0), (2.0, -1.0), (2.0, 5.0), (1.0, 5.0)]  # the short way round is below y = -1
+    free = shortest_path([wall], (0.0, 0.0), (3.0, 0.0))
+    assert free.waypoints[:, 1].min() == pytest.approx(-1.0)
+    boxed = shortest_path([wall], (0.0, 0.0), (3.0, 0.0), bounds=Bounds(-0.5, -0.5, 3.5, 5.5))
+    assert boxed.waypoints[:, 1].min() >= -0.5 and boxed.waypoints[:, 1].max() == pytest.approx(5.0)  # over the top
+    assert shortest_path([wall], (0.0, 0.0), (3.0, 0.0), bounds=Bounds(-0.5, -0.5, 3.5, 4.0)) is None  # shut in

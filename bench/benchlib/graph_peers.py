@@ -51,7 +51,7 @@ class GraphPeer:
             if any(Point(*point).distance(Polygon(p)) < scene.robot_radius for p, _ in now):
                 return PlanResult(status, elapsed_s=time.perf_counter() - t0)
         polygons = [self.swept(p, v, scene.robot_radius, start, goal) for p, v in now]
-        best = shortest_path(polygons, start, goal, scene.robot_radius)
+        best = shortest_path(polygons, start, goal, scene.robot_radius, scene.bounds)
         if best is None:
             return PlanResult(PlanStatus.NO_COLLISION_FREE_PATH, message="no path in the visibility graph",
                               elapsed_s=time.perf_counter() - t0)

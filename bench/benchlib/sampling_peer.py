@@ -2,18 +2,20 @@
 
 States live in a 2-D ``RealVectorStateSpace`` over the scene bounds; a state
 is valid when it does not touch the obstacles (inflated by the robot radius),
-tested on one shapely prepared geometry.  OMPL validates motions by checking
-states every ``resolution`` of the space's maximum extent, ten times finer
-than its default 1 %; a motion can still clip a corner thinner than that,
-which the benchmark's independent check then counts as a collision.
+and a motion when its segment does not: both tested exactly on one shapely
+prepared geometry (the motion by a custom ``MotionValidator``, one segment
+test per motion, instead of OMPL's default of checking states along it).
 On a map, the walls (its occupied cells grown by the robot radius) are one
-more prepared geometry, built once per peer, not per frame.
-The reported path is the one after ``PathSimplifier.simplifyMax``.
+more prepared geometry, built once per peer, not per frame.  Building the
+space and the problem is set-up; only the solve and the simplification are
+timed (``SamplingPlan.solve_s``).  The reported path is the one after
+``PathSimplifier.simplifyMax``.
 """
 
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -25,7 +27,7 @@ from shapely.geometry import Point, Polygon
 
 from sepso_planner.engine.scene import Scene
 
-RESOLUTION = 0.001  # motion-check step, fraction of the state space's maximum extent
+CIRCUMSCRIBED = 1 / math.cos(math.pi / 32)  # shapely's round buffers have 32 sides: grown this much, they enclose the circle
 
 
 @dataclass(frozen=True)
@@ -33,15 +35,32 @@ class SamplingPlan:
     """RRT*'s answer: waypoints ``(P, 2)`` after simplification, or None when it found no exact solution."""
 
     waypoints: np.ndarray | None
+    solve_s: float = 0.0  # seconds in solve and simplify, the set-up excluded
+
+
+class SegmentValidator(ob.MotionValidator):
+    """A motion is valid when its segment touches none of ``shapes`` (prepared shapely geometries)."""
+
+    def __init__(self, si, shapes):
+        super().__init__(si)
+        self.shapes = shapes
+
+    def checkMotion(self, s1, s2, *last_valid):
+        line = shapely.linestrings([[s1[0], s1[1]], [s2[0], s2[1]]])
+        return not any(shapely.intersects(shape, line) for shape in self.shapes)
 
 
 def obstacle_geometry(scene: Scene):
-    """One prepared shapely geometry of all obstacles (discs as polygons around them), grown by the robot radius."""
+    """One prepared shapely geometry of all obstacles (discs as polygons round them), grown by the robot radius.
+
+    The round parts are polygons drawn round their circles, so a path clear
+    of them clears the true shapes.
+    """
     shapes = [Polygon(o.polygon) for o in scene.obstacles]
-    shapes += [Point(*d.center).buffer(d.radius / math.cos(math.pi / 32)) for d in scene.discs]  # circumscribed: 32 sides
+    shapes += [Point(*d.center).buffer(d.radius * CIRCUMSCRIBED) for d in scene.discs]
     union = shapely.union_all(shapes)
     if scene.robot_radius > 0:
-        union = union.buffer(scene.robot_radius)
+        union = union.buffer(scene.robot_radius * CIRCUMSCRIBED)  # never inside the true grown shapes
     shapely.prepare(union)
     return union
 
@@ -49,19 +68,18 @@ def obstacle_geometry(scene: Scene):
 class SamplingPeer:
     """RRT* with a fixed time budget per plan (a fresh tree every frame)."""
 
-    def __init__(self, budget_s: float, seed: int = 0, resolution: float = RESOLUTION, walls=None):
+    def __init__(self, budget_s: float, seed: int = 0, walls=None):
         """``walls``: a map's occupied cells as one shapely geometry, already grown by the robot radius."""
         ou.setLogLevel(ou.LOG_NONE)
         ou.RNG.setSeed(seed + 1)  # OMPL reserves 0; only a call before its first sampler takes effect
         self.budget_s = budget_s
-        self.resolution = resolution
         self.walls = walls
         if walls is not None:
             shapely.prepare(walls)
 
     def plan(self, scene: Scene, start, goal) -> SamplingPlan:
         """Plan ``start`` to ``goal`` through ``scene`` within the budget, then simplify."""
-        obstacles = obstacle_geometry(scene)
+        shapes = [obstacle_geometry(scene)] + ([self.walls] if self.walls is not None else [])
         space = ob.RealVectorStateSpace(2)
         bounds = ob.RealVectorBounds(2)
         b = scene.bounds
@@ -70,13 +88,9 @@ class SamplingPeer:
             bounds.setHigh(axis, high)
         space.setBounds(bounds)
         si = ob.SpaceInformation(space)
-        walls = self.walls
-        if walls is None:
-            si.setStateValidityChecker(lambda s: not shapely.intersects_xy(obstacles, s[0], s[1]))
-        else:
-            si.setStateValidityChecker(lambda s: not (shapely.intersects_xy(obstacles, s[0], s[1])
-                                                      or shapely.intersects_xy(walls, s[0], s[1])))
-        si.setStateValidityCheckingResolution(self.resolution)
+        si.setStateValidityChecker(lambda s: not any(shapely.intersects_xy(shape, s[0], s[1]) for shape in shapes))
+        validator = SegmentValidator(si, shapes)
+        si.setMotionValidator(validator)
         si.setup()
         pdef = ob.ProblemDefinition(si)
         pdef.setStartAndGoalStates(self._state(si, start), self._state(si, goal))
@@ -84,12 +98,14 @@ class SamplingPeer:
         planner = og.RRTstar(si)
         planner.setProblemDefinition(pdef)
         planner.setup()
+        t0 = time.perf_counter()
         planner.solve(self.budget_s)
         if not pdef.hasExactSolution():
-            return SamplingPlan(None)
+            return SamplingPlan(None, time.perf_counter() - t0)
         path = pdef.getSolutionPath()
         og.PathSimplifier(si).simplifyMax(path)
-        return SamplingPlan(np.array([[path.getState(i)[0], path.getState(i)[1]] for i in range(path.getStateCount())]))
+        waypoints = np.array([[path.getState(i)[0], path.getState(i)[1]] for i in range(path.getStateCount())])
+        return SamplingPlan(waypoints, time.perf_counter() - t0)
 
     @staticmethod
     def _state(si, xy):

@@ -27,12 +27,13 @@ from typing import Sequence
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon
+from shapely.geometry import Polygon, box
 from shapely.geometry.polygon import orient
 
 EPS = 1e-9  # metres (and radians): closer than this is on the line, the vertex or the edge
 CHUNK = 1 << 18  # (segment, vertex) pairs tested at once, to bound memory
 ROUND_SEGMENTS = 8  # shapely quad_segs of the inflated corners
+RIM = 1.0  # metres: the width of the obstacle round the bounds
 
 
 @dataclass(frozen=True)
@@ -56,9 +57,19 @@ class ShortestPath:
     length: float
 
 
-def shortest_path(polygons: Sequence, start, goal, radius: float = 0.0) -> ShortestPath | None:
-    """Shortest path from ``start`` to ``goal`` around ``polygons`` inflated by ``radius``; None if there is none."""
-    return shortest_around(merged_obstacles(polygons, radius), start, goal)
+def shortest_path(polygons: Sequence, start, goal, radius: float = 0.0, bounds=None) -> ShortestPath | None:
+    """Shortest path from ``start`` to ``goal`` around ``polygons`` inflated by ``radius``; None if there is none.
+
+    With ``bounds`` (anything with ``xmin``, ``ymin``, ``xmax``, ``ymax``) the
+    path stays inside them too, as SEPSO's search box keeps its waypoints:
+    everything outside is one more obstacle, not inflated.
+    """
+    obstacles = merged_obstacles(polygons, radius)
+    if bounds is not None:
+        inside = box(bounds.xmin, bounds.ymin, bounds.xmax, bounds.ymax)
+        obstacles = shapely.union(obstacles, inside.buffer(RIM).difference(inside))
+        shapely.prepare(obstacles)
+    return shortest_around(obstacles, start, goal)
 
 
 def shortest_around(obstacles, start, goal, blocked=None) -> ShortestPath | None:
