@@ -208,7 +208,8 @@ def backing_off(scene: Scene, robot: np.ndarray, step: float, walls=None) -> np.
     return np.vstack([robot, np.clip(target, (b.xmin, b.ymin), (b.xmax, b.ymax))])
 
 
-def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopSettings(), world: str = "random"):
+def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopSettings(), world: str = "random",
+                 edge_capacity: int = 64):
     """Planner ``name`` of :data:`PLANNERS` for ``world`` and the robot of ``s``.
 
     SEPSO off a map is the default engine, on a map the node's map engine
@@ -224,20 +225,36 @@ def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopS
         grid = scenario_io.load(world).grid  # the capacity depends on the map's size only
         return node_engine(grid, device, compile_, prediction_horizon_s=horizon, robot_speed=s.speed,
                            prediction_spread=s.spread)
-    cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=64, prediction_horizon_s=horizon,
+    cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=edge_capacity, prediction_horizon_s=horizon,
                         robot_speed=s.speed, prediction_spread=s.spread)
     return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
 
 
-def warm_up(planner, world: str, s: LoopSettings) -> None:
+def edge_capacity(mode: str) -> int:
+    """The edge capacity a random world of ``mode`` needs: 64 for 8 obstacles, 128 for the crowd's 18."""
+    return 64 if MODES[mode][1] <= 6 else 128
+
+
+def warm_up(planner, world: str, s: LoopSettings, mode: str = "bounce") -> None:
     """Compile a SEPSO ``planner`` on a scene like the world's (the robot radius is compiled in); peers need none."""
     if not isinstance(planner, Planner):
         return
     if world != "random":
         warmed(planner, scenario_io.load(world).grid, s.radius + s.margin)
         return
-    warm = DynamicScene(random_scenario(0, n_moving=6, n_static=2, size_m=3.66))
-    planner.warmup(warm.planning_scene(robot_radius=s.radius + s.margin))
+    planner.warmup(make_world(world, 0, mode, s).sim.planning_scene(robot_radius=s.radius + s.margin))
+
+
+def planners_by_mode(name: str, world: str, modes: list[str], settings: LoopSettings, args) -> dict:
+    """A warmed planner ``name`` per mode, shared between the modes that need the same edge capacity."""
+    built, by_mode = {}, {}
+    for mode in modes:
+        capacity = edge_capacity(mode) if world == "random" else 64
+        if capacity not in built:
+            built[capacity] = make_planner(name, args.device, not args.no_compile, settings, world, capacity)
+            warm_up(built[capacity], world, settings, mode)
+        by_mode[mode] = built[capacity]
+    return by_mode
 
 
 def summarise(world: str, mode: str, planner: str, episodes: list[Episode], seeds: list[int]) -> dict:
@@ -345,9 +362,8 @@ def main(argv=None) -> int:
     for world in args.worlds.split(","):
         settings = world_settings(world, args)
         for name in args.planners.split(","):
-            planner = make_planner(name, args.device, not args.no_compile, settings, world)
-            warm_up(planner, world, settings)
-            for mode in args.modes.split(","):
+            planners = planners_by_mode(name, world, args.modes.split(","), settings, args)
+            for mode, planner in planners.items():
                 episodes = [run_episode(planner, make_world(world, seed, mode, settings), seed, settings)
                             for seed in seeds]
                 rows.append(summarise(world, mode, name, episodes, seeds))

@@ -181,3 +181,12 @@ def test_the_disc_check_agrees_with_the_engine_on_still_obstacles(start, end):
     tensors = square_scene(radius).to_tensors(16, "cpu", torch.float64)
     engine_says = bool(contact_count(torch.tensor([[start, end]], dtype=torch.float64), tensors.edges, radius)[0] > 0)
     assert shapely_says == engine_says
+
+
+def test_the_crowd_gets_an_engine_its_edges_fit_and_the_others_share_one():
+    settings = closed_loop.replace(closed_loop.LoopSettings(), max_frames=1)
+    args = closed_loop.parse_args(["--no-compile", "--device", "cpu"])
+    planners = closed_loop.planners_by_mode("sepso", "random", ["bounce", "random", "crowd"], settings, args)
+    assert planners["bounce"] is planners["random"] and planners["crowd"].config.edge_capacity == 128
+    crowd = closed_loop.make_world("random", 5, "crowd", settings)
+    assert closed_loop.run_episode(planners["crowd"], crowd, 5, settings).frames == 1
