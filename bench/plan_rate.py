@@ -3,9 +3,12 @@
 
 Runs the ``paper`` scenario for N frames (1 s of motion per frame, as in the
 paper) through each planner variant with the same seed, and prints one row
-per variant: mean path length, ms per frame, iterations per frame, plans/s,
-and how many returned paths are collision-free by the engine's exact check
-and, independently, by shapely.  Compile/warm-up time is excluded (start-up).
+per variant: mean length of the collision-free paths, ms per frame,
+iterations per frame, plans/s, and how many returned paths are
+collision-free by the engine's exact check and, independently, by shapely.
+SEPSO (PI, AT and the polish) is warm: compiled, and seeded from the last
+frame; DTPSO, DPPSO and PSO run as the paper ran them, without PI, AT or
+the polish.  Compile/warm-up time is excluded (start-up).
 """
 
 from __future__ import annotations
@@ -41,6 +44,7 @@ class Variant:
     use_pi: bool = True
     use_at: bool = True
     per_particle: bool = False
+    shortcut: bool = True  # the polish of the answer (not the paper's: off for its baselines)
 
 
 VARIANTS = {
@@ -49,9 +53,9 @@ VARIANTS = {
         Variant("SEPSO", "paper_sepso_path"),
         Variant("SEPSO_noAT", "paper_sepso_path", use_at=False),
         Variant("SEPSO_noPI", "paper_sepso_path", use_pi=False),
-        Variant("DTPSO", "paper_dtpso", use_at=False),
-        Variant("DPPSO", "paper_dtpso", use_at=False, per_particle=True),
-        Variant("PSO", "paper_pso", use_at=False),
+        Variant("DTPSO", "paper_dtpso", use_pi=False, use_at=False, shortcut=False),  # as the paper ran them
+        Variant("DPPSO", "paper_dtpso", use_pi=False, use_at=False, per_particle=True, shortcut=False),
+        Variant("PSO", "paper_pso", use_pi=False, use_at=False, shortcut=False),
     )
 }
 
@@ -63,7 +67,7 @@ def make_planner(variant: Variant, base: PlannerConfig) -> Planner:
     if hp.groups == 1:
         groups, particles = 1, base.groups * base.particles
     cfg = base.with_changes(
-        groups=groups, particles=particles, use_pi=variant.use_pi, use_at=variant.use_at,
+        groups=groups, particles=particles, use_pi=variant.use_pi, use_at=variant.use_at, shortcut=variant.shortcut,
         compile=base.compile and not variant.per_particle,
     )
     return Planner(cfg, hp, iteration=per_particle_iteration if variant.per_particle else None)
@@ -73,7 +77,7 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
     """Plan every frame with a fresh planner and summarise."""
     planner = make_planner(variant, base)
     planner.warmup(frames[0][0])
-    lengths, times, iters, free, free_shapely, stages, picks = [], [], [], 0, 0, [], []
+    lengths, times, iters, free, free_shapely, stages, picks, free_flags = [], [], [], 0, 0, [], [], []
     for scene, start, goal in frames:
         result = planner.plan(scene, start, goal)
         stages.append(result.stages)
@@ -82,13 +86,16 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
         times.append(result.elapsed_s)
         iters.append(result.iterations)
         free += bool(result.collision_free)
+        free_flags.append(bool(result.collision_free))
         polygons = [o.polygon for o in scene.obstacles]
         free_shapely += result.waypoints.size > 0 and not path_collides(result.waypoints, polygons, scene.robot_radius)
     total = float(np.sum(times))
+    free_lengths = [length for length, ok in zip(lengths, free_flags) if ok]
     return {
         "variant": variant.name,
         "frames": len(frames),
-        "mean_length_m": float(np.mean(lengths)),
+        "mean_length_m": float(np.mean(free_lengths)) if free_lengths else float("nan"),  # collision-free paths only
+        "frames_colliding": len(frames) - int(free),
         "ms_per_frame": 1e3 * total / len(frames),
         "iterations_per_frame": float(np.mean(iters)),
         "plans_per_s": len(frames) / total,

@@ -9,12 +9,14 @@ import plan_rate
 
 def test_a_small_run_prints_the_profile_and_its_stages_add_up_to_the_plan_time(tmp_path, capsys):
     out = tmp_path / "rows.json"
-    assert plan_rate.main(["--frames", "3", "--variants", "SEPSO", "--no-compile", "--device", "cpu", "--profile",
+    assert plan_rate.main(["--frames", "3", "--variants", "SEPSO,DTPSO", "--no-compile", "--device", "cpu", "--profile",
                            "--json", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "per iter" in printed and "SEPSO" in printed
-    (row,) = json.loads(out.read_text())
+    row, dtpso = json.loads(out.read_text())
     stages = row["stage_ms"]
     assert set(stages) == set(plan_rate.STAGES) and stages["iterations"] > 0 and stages["route"] < 0.5  # no map
     assert sum(stages.values()) == pytest.approx(row["ms_per_frame"], rel=0.05)
     assert sum(row["polish_picks"].values()) == 3  # every frame's answer is accounted for
+    assert dtpso["polish_picks"]["none"] == 3  # the paper's baseline: no polish, and no PI either
+    assert dtpso["frames_colliding"] == 3 - dtpso["frames_collision_free"]
