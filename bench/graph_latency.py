@@ -26,6 +26,10 @@ from pathlib import Path
 import numpy as np
 
 from sepso_planner.demo import processes
+from sepso_planner.demo.summary import truly_free
+from sepso_planner.nodes import planner_params as pp
+
+NODE_RADIUS = next(p.default for p in pp.PARAMS if p.name == "robot_radius")  # the planner runs with the defaults
 
 
 def rss_mb(pid: int) -> float:
@@ -104,8 +108,14 @@ def _spin_for(node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.02)
 
 
-def summarise(records: list, rss_start: float, rss_end: float) -> dict:
-    """The figures over ``records`` (FrameRecord of every frame after warm-up, answered or not)."""
+def summarise(records: list, rss_start: float, rss_end: float, radius: float = NODE_RADIUS) -> dict:
+    """The figures over ``records`` (FrameRecord of every frame after warm-up, answered or not).
+
+    ``collision_free_ratio`` is the benchmark's own verdict: each received
+    path against the sim's obstacles of its frame at ``radius`` (the node's
+    robot radius), with shapely; ``reported_free_ratio`` is what the
+    planner said of its paths, beside it.
+    """
     planned = [r for r in records if r.status is not None]
     latency = np.array([r.latency_ms("path") for r in planned if r.path is not None])
     plan_ms = np.array([r.status["plan_time_ms"] for r in planned if "plan_time_ms" in r.status])
@@ -114,7 +124,8 @@ def summarise(records: list, rss_start: float, rss_end: float) -> dict:
     # plans are long ones (AT waiting out its window), which put both p99s on a knife edge.
     overhead = np.array([r.latency_ms("path") - r.status["plan_time_ms"] for r in planned
                          if r.path is not None and "plan_time_ms" in r.status])
-    free = [r.status.get("collision_free", False) for r in planned]
+    free = [truly_free(r, radius) for r in planned]
+    reported = [r.status.get("collision_free", False) for r in planned]
     return {
         "frames": len(records),
         "frames_planned": len(planned),
@@ -126,6 +137,7 @@ def summarise(records: list, rss_start: float, rss_end: float) -> dict:
         "overhead_ms_mean": float(overhead.mean()) if overhead.size else float("nan"),
         "overhead_ms_p99": float(np.percentile(overhead, 99)) if overhead.size else float("nan"),
         "collision_free_ratio": float(np.mean(free)) if free else float("nan"),
+        "reported_free_ratio": float(np.mean(reported)) if reported else float("nan"),
         "rss_mb_start": rss_start,
         "rss_mb_end": rss_end,
     }
@@ -137,7 +149,8 @@ def format_table(row: dict) -> str:
         "latency_ms_mean": "latency mean, ms (stamp -> plan received)", "latency_ms_p99": "latency p99, ms",
         "plan_ms_mean": "plan time mean, ms", "plan_ms_p99": "plan time p99, ms",
         "overhead_ms_mean": "latency - own plan time, mean, ms", "overhead_ms_p99": "latency - own plan time, p99, ms",
-        "collision_free_ratio": "collision-free ratio", "rss_mb_start": "planner RSS at start, MiB",
+        "collision_free_ratio": "collision-free ratio (shapely, the sim's obstacles)",
+        "reported_free_ratio": "collision-free ratio (as the planner reported)", "rss_mb_start": "planner RSS at start, MiB",
         "rss_mb_end": "planner RSS at end, MiB",
     }
     width = max(map(len, labels.values()))

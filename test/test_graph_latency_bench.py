@@ -7,21 +7,32 @@ import numpy as np
 import pytest
 
 import graph_latency
+import sepso_msgs_json as msgs
 from sepso_planner.demo.recorder import FrameRecord
 
 REQUIRED = {"frames", "frames_planned", "frames_skipped", "latency_ms_mean", "latency_ms_p99", "plan_ms_p99",
             "collision_free_ratio", "rss_mb_start", "rss_mb_end"}
 
 
-def frame(k: int, plan_ms: float | None, latency_ms: float = 0.0) -> FrameRecord:
-    """Frame ``k`` (stamped k seconds), answered after ``latency_ms`` with a plan of ``plan_ms``, or skipped."""
-    record = FrameRecord((k, 0), obstacles_json="{}", poses_recorded=False)
+def frame(k: int, plan_ms: float | None, latency_ms: float = 0.0, path=((0.0, 0.0), (3.0, 0.0))) -> FrameRecord:
+    """Frame ``k`` (stamped k seconds, a unit square at (1, 1)), answered after ``latency_ms`` with ``path`` and a plan
+    of ``plan_ms``, or skipped."""
+    square = msgs.ObstacleMsg("a", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)), (0.0, 0.0), True)
+    text = msgs.encode(msgs.ObstacleArray(msgs.Header(msgs.Stamp(k, 0), "map"), (square,)))
+    record = FrameRecord((k, 0), obstacles_json=text, poses_recorded=False)
     record.arrived_ns["obstacles_json"] = k * 10**9
     if plan_ms is not None:
         record.status = {"plan_time_ms": plan_ms, "collision_free": True, "path_published": True}
-        record.path = np.zeros((2, 2))
+        record.path = np.array(path)
         record.arrived_ns["path"] = k * 10**9 + int(latency_ms * 1e6)
     return record
+
+
+def test_the_collision_free_ratio_is_the_benchmarks_own_check_not_the_planners_word():
+    through = frame(1, 10.0, path=((0.0, 1.5), (3.0, 1.5)))  # the planner says free; it crosses the square
+    grazing = frame(2, 10.0, path=((0.0, 0.95), (3.0, 0.95)))  # 5 cm off: within the node's 8 cm radius
+    row = graph_latency.summarise([frame(0, 10.0), through, grazing], 0.0, 0.0)
+    assert row["reported_free_ratio"] == 1.0 and row["collision_free_ratio"] == pytest.approx(1 / 3)
 
 
 def test_latency_is_stamp_to_path_and_overhead_is_latency_less_the_frames_own_plan_time():
