@@ -77,8 +77,9 @@ class LoopSettings:
     spread: float = 0.05  # m/s: predicted clearance growth, for obstacles that change velocity
 
 
-# On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 80 s to arrive.
-MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=400)
+# On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
+# (the warehouse's longest held-out routes are 50-56 m: 100-112 s on the optimum itself).
+MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000)
 
 
 @dataclass(frozen=True)
