@@ -95,3 +95,36 @@ def test_the_demo_on_a_map_plans_clear_of_its_walls_and_draws_it(tmp_path):
     assert "frames truly collision-free (shapely)  3" in proc.stdout
     assert Image.open(out / "snapshots.png").size[0] > 600
     assert_bag_has_every_topic(out / "run.mcap", on_map=True)
+
+
+def test_a_frame_answered_no_map_waits_for_its_plan_instead_of_closing_as_unplanned():
+    """The map is taken in on a worker thread: a lockstep frame that came first is shown again and then planned."""
+    import rclpy
+    from std_msgs.msg import String
+
+    from sepso_planner.demo.recorder import FrameRecorder
+    from sepso_planner.nodes import plan_report
+    from sepso_planner.nodes.plan_report import NodeStatus, PlanStatus
+
+    no_map = plan_report.document(NodeStatus.NO_MAP, (4, 0), "use_map is on and no map has been taken in yet")
+    assert plan_report.is_final(plan_report.parse(no_map)) and plan_report.awaits_map(plan_report.parse(no_map))
+    ok = plan_report.document(PlanStatus.OK, (4, 0), path_published=False)
+    assert not plan_report.awaits_map(plan_report.parse(ok))
+    rclpy.init(args=[])
+    try:
+        recorder = FrameRecorder(name="no_map_probe", poses=False)
+        recorder._on_obstacles(String(data=demo_document(4)), {})
+        recorder._on_status(String(data=no_map), {})
+        assert recorder.completed == [] and recorder.lifecycle[-1]["status"] == "NO_MAP"
+        recorder._on_status(String(data=ok), {})
+        assert [r.status["status"] for r in recorder.completed] == ["OK"]
+        recorder.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
+def demo_document(sec: int) -> str:
+    import sepso_msgs_json as msgs
+
+    square = msgs.ObstacleMsg("a", ((0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)), (0.0, 0.0), True)
+    return msgs.encode(msgs.ObstacleArray(msgs.Header(msgs.Stamp(sec, 0), "map"), (square,)))

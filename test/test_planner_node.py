@@ -664,13 +664,16 @@ def map_status(client, code):
 
 def test_with_use_map_frames_wait_for_a_map_then_plan_clear_of_every_occupied_cell(map_graph):
     g, planner, client = map_graph
-    _, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
+    first, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
     assert status["status"] == "NO_MAP"
     grid = wall_map()
     client.map.publish(grid)
     assert g.spin_until(lambda: map_status(client, "MAP_READY"), timeout=10.0)
+    assert g.spin_until(lambda: any(d["status"] == "OK" for d in client.statuses), timeout=10.0)
     ready = map_status(client, "MAP_READY")[-1]
     assert ready["cells"] == 6400 and ready["intake_ms"] >= 0 and ready["bounds"] == pytest.approx([0.0, 0.0, 4.0, 4.0])
+    waited = [d for d in client.statuses if d["status"] == "OK" and d["frame_stamp"] == {"sec": first[0], "nanosec": first[1]}]
+    assert waited, "the frame answered NO_MAP was planned once the map was in, without being sent again"
     stamp, status = send_and_wait(g, client, start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
     assert status["status"] == "OK", status
     assert g.spin_until(lambda: any((p.header.stamp.sec, p.header.stamp.nanosec) == stamp for p in client.plans), 5.0)

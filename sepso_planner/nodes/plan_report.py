@@ -89,4 +89,9 @@ def is_final(doc: dict) -> bool:
     return doc["code"] < NodeStatus.WARMING_UP or doc["code"] == NodeStatus.NO_MAP
 
 
-__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final"]
+def awaits_map(doc: dict) -> bool:
+    """Whether the frame went unplanned only for want of a map: a lockstep sim shows it again, a recorder waits on."""
+    return doc["code"] == NodeStatus.NO_MAP
+
+
+__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final", "awaits_map"]
