@@ -38,7 +38,7 @@ class NodeStatus(enum.IntEnum):
     UNCONFIGURED = 24  # no engines: after cleanup, or a configure that failed (the message says why)
     MAP_READY = 25  # a map was taken in and is used from the next frame on (intake_ms, cells)
     BAD_MAP = 26  # a map was refused (the message names the field); the last good one stays in use
-    NO_MAP = 27  # use_map is on and no map has been taken in yet: the frame is not planned (final)
+    NO_MAP = 27  # use_map is on and no map has been taken in yet: the frame waits and is planned once one is
 
 
 def _finite_or_none(value: float) -> float | None:
