@@ -124,13 +124,12 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         self._scene: Scene | None = None  # it, converted for the current bounds and radius
         self._scene_key = None
         self._pending: Header | None = None  # obstacle frame waiting to be planned
-        self._awaiting_map: Header | None = None  # the frame answered NO_MAP, planned once a map is in
         self._previous_frame: tuple[int, int] | None = None
         self._newest: tuple[int, int] | None = None  # stamp of the newest obstacle frame taken
         self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
         self._start: PoseStamped | None = None
         self._goal: PoseStamped | None = None
-        self._waiting: Header | None = None  # the newest frame, if it waits for an engine to be built
+        self._waiting: Header | None = None  # the newest frame, if it waits for an engine to be built or a map
 
     # -- life cycle ------------------------------------------------------------
 
@@ -286,6 +285,10 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
             self._status(NodeStatus.ENGINE_BUILT, None, f"engine for {built.capacity} edges ready after {built.seconds:.1f} s",
                          capacity=built.capacity, build_s=round(built.seconds, 3))
         self._freeze_heap()
+        self._plan_waiting()
+
+    def _plan_waiting(self) -> None:
+        """Plan the frame that waited for an engine or a map, if it is still the newest and the node is active."""
         waiting, self._waiting = self._waiting, None
         if waiting is not None and self._active and stamp_tuple(waiting.stamp) == self._newest:
             self._plan(waiting)
@@ -335,11 +338,8 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
             self.get_logger().info(f"map {w} x {h} cells at {intake.grid.resolution} m taken in, {ms} ms")
             self._status(NodeStatus.MAP_READY, None, f"map {w} x {h} cells taken in", intake_ms=ms, cells=w * h,
                          bounds=list(intake.grid.bounds.lower + intake.grid.bounds.upper))
-        waiting, self._awaiting_map = self._awaiting_map, None
-        if self._grid is not None and waiting is not None and self._pending is None and waiting.stamp == _ros_header(
-                self._scene_msg).stamp:  # the newest frame waited for this map: plan it now
-            self._pending = waiting
-            self._try_plan()
+        if self._grid is not None:
+            self._plan_waiting()
 
     # -- inputs --------------------------------------------------------------
 
@@ -492,13 +492,9 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
             self._answer(NodeStatus.WRONG_FRAME, frame, f"{' and '.join(wrong)}, expected '{self._p['frame_id']}'")
             return
         missing = self._map_missing()
-        if missing is not None and missing[0] == NodeStatus.NO_MAP:
-            # said, but not the frame's answer: it is planned once the map is in (now, or when shown again)
-            self._status(missing[0], frame, missing[1])
-            self._awaiting_map = header
-            return
         if missing is not None:
             self._answer(missing[0], frame, missing[1])
+            self._waiting = header if missing[0] == NodeStatus.NO_MAP else None  # planned once the map is in
             return
         scene = self._current_scene()
         engine = self._engine_for(scene, header)
