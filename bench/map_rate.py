@@ -29,9 +29,8 @@ import time
 
 import numpy as np
 import torch
-from shapely.geometry import LineString, Point, Polygon
 
-from sepso_planner.demo.shapely_check import occupied_cells
+from sepso_planner.demo.shapely_check import occupied_cells, path_collides
 from sepso_planner.engine.grid_map import GridMap
 from sepso_planner.engine.planner import Planner
 from sepso_sim import scenario as scenario_io
@@ -62,16 +61,6 @@ def free_pairs(grid: GridMap, rng, count: int, min_distance: float, clearance: f
     return pairs
 
 
-def touches(path, sim: DynamicScene, walls, radius: float) -> bool:
-    """Shapely's verdict: the path within ``radius`` of an occupied cell, or of a box or walker of this frame."""
-    line = LineString(path)
-    if line.distance(walls) <= radius:
-        return True
-    if any(line.distance(Polygon(o.polygon)) <= radius for o in sim.obstacles()):
-        return True
-    return any(line.distance(Point(d.center)) <= d.radius + radius for d in sim.discs())
-
-
 def optimum_ratio(reference: MapReference, result, sim: DynamicScene, start, goal) -> float | None:
     """SEPSO's length over the lower bound of this snapshot's optimum; None without a path or a reference."""
     best = reference.shortest(start, goal, [o.polygon for o in sim.obstacles()],
@@ -98,7 +87,7 @@ def run_map(name: str, args) -> dict:
             (first if k == 0 else replans).append(1e3 * result.elapsed_s)
             if result.collision_free:
                 free += 1
-                touching += touches(result.waypoints, sim, walls, radius)
+                touching += path_collides(result.waypoints, [o.polygon for o in sim.obstacles()], radius, sim.discs(), walls)
                 ratio.append(result.length / float(np.linalg.norm(goal - start)))
                 if k in (0, args.replans):
                     to_optimum.append(optimum_ratio(reference, result, sim, start, goal))
