@@ -43,9 +43,9 @@ from benchlib.cli import add_run_args, apply_threads, write_json
 from benchlib.map_engine import MAP_WAYPOINTS, NODE_RADIUS, node_engine, warmed
 from benchlib.map_reference import MapReference
 from sepso_sim.frames import stepped_frames
-from benchlib.sampling_peer import CIRCUMSCRIBED, SamplingPeer
+from benchlib.sampling_peer import SamplingPeer
 from sepso_planner.demo.shapely_check import occupied_cells, path_collides
-from benchlib.visibility_graph import shortest_path
+from benchlib.visibility_graph import CIRCUMSCRIBED, shortest_path
 
 SCENARIOS = ("paper", "crowded", "nonconvex", "large")
 MAP_SCENARIOS = ("depot", "warehouse")

@@ -13,7 +13,6 @@ exactly as with SEPSO.
 
 from __future__ import annotations
 
-import math
 import time
 
 import numpy as np
@@ -22,17 +21,7 @@ from shapely.geometry import MultiPoint, Point, Polygon
 from sepso_planner.engine.scene import Scene
 from sepso_planner.engine.status import PlanResult, PlanStatus, StopReason
 
-from benchlib.visibility_graph import shortest_path
-
-DISC_SIDES = 32
-
-
-def disc_polygon(centre, radius: float) -> np.ndarray:
-    """A regular 32-gon ``(32, 2)`` whose sides touch the disc from outside."""
-    angles = 2 * math.pi * (np.arange(DISC_SIDES) + 0.5) / DISC_SIDES
-    r = radius / math.cos(math.pi / DISC_SIDES)
-    return np.asarray(centre) + r * np.stack([np.cos(angles), np.sin(angles)], axis=1)
-
+from benchlib.visibility_graph import disc_outline, shortest_path
 
 class GraphPeer:
     """The visibility graph as a planner: ``horizon`` 0 plans on the snapshot, > 0 on swept obstacles."""
@@ -63,7 +52,8 @@ class GraphPeer:
     def obstacles(scene: Scene) -> list[tuple[np.ndarray, np.ndarray]]:
         """Every polygon and disc (as a polygon) ``(V, 2)`` with its velocity ``(2,)``."""
         shapes = [(np.asarray(o.polygon, dtype=np.float64), np.asarray(o.velocity)) for o in scene.obstacles]
-        return shapes + [(disc_polygon(d.center, d.radius), np.asarray(d.velocity)) for d in scene.discs]
+        return shapes + [(np.asarray(disc_outline(d.center, d.radius).exterior.coords[:-1]), np.asarray(d.velocity))
+                         for d in scene.discs]
 
     def swept(self, polygon: np.ndarray, velocity: np.ndarray, radius: float, start, goal) -> np.ndarray:
         """``polygon`` swept over the horizon (convex hull), unless the sweep would cover the start or goal."""

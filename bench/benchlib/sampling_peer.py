@@ -14,7 +14,6 @@ timed (``SamplingPlan.solve_s``).  The reported path is the one after
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass
 
@@ -23,12 +22,11 @@ import shapely
 from ompl import base as ob
 from ompl import geometric as og
 from ompl import util as ou
-from shapely.geometry import Point, Polygon
+from shapely.geometry import Polygon
 
 from sepso_planner.engine.scene import Scene
 
-CIRCUMSCRIBED = 1 / math.cos(math.pi / 32)  # shapely's round buffers have 32 sides: grown this much, they enclose the circle
-
+from benchlib.visibility_graph import CIRCUMSCRIBED, ROUND_SEGMENTS, disc_outline
 
 @dataclass(frozen=True)
 class SamplingPlan:
@@ -57,10 +55,10 @@ def obstacle_geometry(scene: Scene):
     of them clears the true shapes.
     """
     shapes = [Polygon(o.polygon) for o in scene.obstacles]
-    shapes += [Point(*d.center).buffer(d.radius * CIRCUMSCRIBED) for d in scene.discs]
+    shapes += [disc_outline(d.center, d.radius) for d in scene.discs]
     union = shapely.union_all(shapes)
     if scene.robot_radius > 0:
-        union = union.buffer(scene.robot_radius * CIRCUMSCRIBED)  # never inside the true grown shapes
+        union = union.buffer(scene.robot_radius * CIRCUMSCRIBED, quad_segs=ROUND_SEGMENTS)  # never inside the true ones
     shapely.prepare(union)
     return union
 

@@ -27,12 +27,13 @@ from typing import Sequence
 
 import numpy as np
 import shapely
-from shapely.geometry import Polygon, box
+from shapely.geometry import Point, Polygon, box
 from shapely.geometry.polygon import orient
 
 EPS = 1e-9  # metres (and radians): closer than this is on the line, the vertex or the edge
 CHUNK = 1 << 18  # (segment, vertex) pairs tested at once, to bound memory
 ROUND_SEGMENTS = 8  # shapely quad_segs of the inflated corners
+CIRCUMSCRIBED = 1 / math.cos(math.pi / (4 * ROUND_SEGMENTS))  # a round buffer grown this much encloses its circle
 RIM = 1.0  # metres: the width of the obstacle round the bounds
 
 
@@ -96,14 +97,19 @@ def merged_obstacles(polygons: Sequence, radius: float):
     """The union of ``polygons`` grown by ``radius`` (when positive), prepared for point queries.
 
     The round buffer is a polygon circumscribing the true disc sum (its
-    radius is divided by cos(π / 4q)), so the optimum around it is at most
+    radius times :data:`CIRCUMSCRIBED`), so the optimum around it is at most
     a fraction of a percent of ``radius`` longer than the true one, never shorter.
     """
     union = shapely.union_all([Polygon(p) for p in polygons])
     if radius > 0:
-        union = union.buffer(radius / math.cos(math.pi / (4 * ROUND_SEGMENTS)), quad_segs=ROUND_SEGMENTS)
+        union = union.buffer(radius * CIRCUMSCRIBED, quad_segs=ROUND_SEGMENTS)
     shapely.prepare(union)
     return union
+
+
+def disc_outline(centre, radius: float):
+    """A polygon round the disc (shapely), its sides touching the circle from outside."""
+    return Point(*centre).buffer(radius * CIRCUMSCRIBED, quad_segs=ROUND_SEGMENTS)
 
 
 def boundary_rings(obstacles) -> list[np.ndarray]:
