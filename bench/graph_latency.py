@@ -29,7 +29,7 @@ from sepso_planner.demo import processes
 from sepso_planner.demo.summary import truly_free
 from sepso_planner.nodes import planner_params as pp
 
-NODE_RADIUS = next(p.default for p in pp.PARAMS if p.name == "robot_radius")  # the planner runs with the defaults
+NODE_RADIUS = pp.defaults()["robot_radius"]  # the planner runs with the defaults
 
 
 def rss_mb(pid: int) -> float:

@@ -710,9 +710,10 @@ def test_the_warm_up_map_covers_the_bounds_so_the_warm_up_plan_runs_every_stage(
     b = Bounds(*bounds)
     g = free_grid(b).bounds
     assert g.xmin == b.xmin and g.ymin == b.ymin and g.xmax >= b.xmax - 1e-9 and g.ymax >= b.ymax - 1e-9
-    values = {p.name: p.default for p in PARAMS} | {"compile": False, "bounds": list(bounds), "use_map": True}
     from sepso_planner.engine.planner import Planner
     from sepso_planner.nodes import planner_params as pp
+
+    values = pp.defaults() | {"compile": False, "bounds": list(bounds), "use_map": True}
 
     engine = Planner(pp.engine_config(values, 32), pp.load_hyper(values))
     lower, upper = np.array(b.lower), np.array(b.upper)

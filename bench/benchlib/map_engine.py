@@ -9,7 +9,7 @@ from sepso_planner.nodes import planner_params as pp
 from sepso_planner.nodes.planner_node import free_grid
 
 MAP_WAYPOINTS = 16  # chosen on the shipped map scenarios' own start and goal
-NODE_RADIUS = next(p.default for p in pp.PARAMS if p.name == "robot_radius")  # 0.08 m
+NODE_RADIUS = pp.defaults()["robot_radius"]  # 0.08 m
 
 
 def node_engine(grid: GridMap, device: str, compile_: bool, **changes) -> Planner:
@@ -17,7 +17,7 @@ def node_engine(grid: GridMap, device: str, compile_: bool, **changes) -> Planne
 
     ``changes`` override node parameters by name (``particles``, ``robot_speed``, ...).
     """
-    values = {p.name: p.default for p in pp.PARAMS} | {
+    values = pp.defaults() | {
         "use_map": True, "waypoints": MAP_WAYPOINTS, "map_cell_capacity": cell_capacity_for(grid.occupied.size),
         "device": device, "compile": compile_} | changes
     return Planner(pp.engine_config(values, 64), pp.load_hyper(values))

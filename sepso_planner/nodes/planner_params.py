@@ -79,6 +79,11 @@ MAP_INTAKE = {"frame_id", "map_occupied_threshold", "map_unknown_is_occupied", "
 MAX_CAPACITY = 1 << 20
 
 
+def defaults() -> dict:
+    """Every parameter's default value by name: what a node with no overrides runs with."""
+    return {p.name: p.default for p in PARAMS}
+
+
 def needs_rebuild(before: dict, after: dict) -> bool:
     """Whether going from parameter values ``before`` to ``after`` needs newly built engines."""
     return any(before[n] != after[n] for n in REBUILD) or (
