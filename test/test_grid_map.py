@@ -13,7 +13,7 @@ from sepso_planner.engine import geometry, hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.grid_map import GridMap, MapError
 from sepso_planner.engine.planner import Planner
-from sepso_planner.engine.scene import Obstacle, Scene
+from sepso_planner.engine.scene import Disc, Obstacle, Scene
 
 
 def random_grid(seed, shape=(30, 40), share=0.03, resolution=0.1, origin=(-1.0, 0.5)):
@@ -190,6 +190,43 @@ def test_the_grid_route_keeps_off_a_walker_when_another_way_is_open():
     assert np.linalg.norm(other - walker[0, :2], axis=1).min() > 0.3 + 0.1
     shut = np.array([[1.5, 2.55, 0.5], [1.5, 0.45, 0.5]])  # both ways shut: the walls alone decide
     assert route(grid, start, goal, 0.1, 8, keep_off=shut) is not None
+
+
+def test_swept_circles_cover_the_track_of_a_mover_the_robot_could_meet_and_leave_far_ones_where_they_are():
+    from sepso_planner.engine.grid_route import swept
+
+    circles = np.array([[1.0, 0.0, 0.3, 0.5, 0.0],  # 1 m away, 0.5 m/s: met within 4 s
+                        [40.0, 0.0, 0.3, -0.5, 0.0]])  # 40 m away: not within 4 s even head-on
+    out = swept(circles, 4.0, (0.0, 0.0), 0.5)
+    track, far = out[out[:, 0] < 20], out[out[:, 0] > 20]
+    np.testing.assert_allclose(far, [[40.0, 0.0, 0.3]])  # where it is now
+    np.testing.assert_allclose(track[[0, -1], 0], [1.0, 3.0])  # now, and 4 s on
+    assert np.diff(track[:, 0]).max() <= 0.3 + 1e-12 and np.all(track[:, 2] == 0.3)  # copies a reach apart at most
+
+
+def crossing_room():
+    """A 6 x 4 m room, a robot crossing it along y = 2 at 0.5 m/s, and a walker that meets it at x = 3 in 3 s."""
+    values = np.zeros((80, 120), dtype=np.int8)
+    values[0, :] = values[-1, :] = values[:, 0] = values[:, -1] = 100
+    grid = GridMap.from_values(values.reshape(-1), 120, 80, 0.05, (0.0, 0.0, 0.0))
+    return grid, Disc("walker", (3.0, 0.8), 0.3, (0.0, 0.4))
+
+
+@pytest.mark.parametrize("walker_from_the_start", [True, False])
+def test_with_prediction_a_short_plan_keeps_off_where_a_walker_will_be(walker_from_the_start):
+    # Two iterations a plan, as on a loaded map: too few to find a way round a walker from the last path
+    # alone. The grid route keeps off the walker's track over the horizon, on the first plan and when the
+    # last path would meet a mover; routing round the walker's circle of now alone gave Q_p = 1 both times.
+    grid, walker = crossing_room()
+    cfg = PlannerConfig(compile=False, seed=3, max_iterations=2, use_at=False, prediction_horizon_s=4.0,
+                        robot_speed=0.5)
+    planner = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    start, goal = (1.5, 2.0), (5.5, 2.0)
+    if not walker_from_the_start:
+        first = planner.plan(Scene((), grid.bounds, 0.1, grid=grid), start, goal)
+        assert first.ok and first.length == pytest.approx(4.0, abs=0.01)  # the straight line, the walker unseen
+    result = planner.plan(Scene((), grid.bounds, 0.1, (walker,), grid), start, goal)
+    assert result.ok and result.collision_free and result.predicted_contacts == 0
 
 
 def test_keep_corners_places_every_corner_and_spreads_the_rest_by_length():

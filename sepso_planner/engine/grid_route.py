@@ -13,7 +13,10 @@ clearance in it (so a coarse cell is free only if all of it is), and its
 one route is one Dijkstra run in scipy's C code.  The cells near the
 scene's other obstacles (``keep_off``: bounding circles of the moving boxes
 and walkers) are taken out of the graph for that route, so a path that a
-walker blocked is not rerouted through the walker.
+walker blocked is not rerouted through the walker.  With prediction on,
+the circles also cover where each mover the robot could meet will be over
+the horizon (:func:`swept`): a walker crossing the robot's way is then
+passed behind, where it no longer is, instead of in front.
 
 The cell chain is then pulled tight (from each kept point, the farthest
 later point in sight: over free coarse cells, or keeping a free coarse
@@ -37,6 +40,7 @@ from scipy.sparse import csgraph
 from .grid_map import GridMap
 
 MAX_COARSE_CELLS = 40_000  # about 200 x 200: a route costs a few milliseconds
+MIN_TRACK_STEP = 0.05  # m: the closest that :func:`swept` places a small mover's copies along its track
 # The graph's moves, each pair once: a step (rows, columns) and the blocks it crosses on the way, which
 # must be free too.  Knight moves besides the 8 neighbours: the route's length is then at most 2.7 %
 # above the straight line's in any direction, not 8.2 %, so Dijkstra does not prefer an axis-aligned
@@ -62,6 +66,26 @@ def route(grid: GridMap, start, goal, radius: float, waypoints: int, keep_off=No
         return None
     points = np.concatenate([[start], graph.centres[_turns(chain)], [goal]])  # (K, 2)
     return keep_corners(points[graph.pulled(points, free)], waypoints)
+
+
+def swept(circles: np.ndarray, seconds: float, origin, speed: float) -> np.ndarray:
+    """Circles ``(K, 3)`` ``(x, y, reach)`` over each mover of ``circles`` ``(M, 5)`` and its track for ``seconds``.
+
+    Only the movers that a robot leaving ``origin`` at ``speed`` could meet
+    within ``seconds`` (both heading straight for each other) get a track:
+    copies of their circle at their velocity, at most a reach apart (so the
+    copies overlap and the track has no gap).  The others keep the circle
+    of where they are now.
+    """
+    circles = np.asarray(circles, dtype=np.float64).reshape(-1, 5)
+    centre, reach, v = circles[:, :2], circles[:, 2], circles[:, 3:]  # (M, 2), (M,), (M, 2)
+    pace = np.linalg.norm(v, axis=1)  # (M,) m/s
+    near = np.linalg.norm(centre - np.asarray(origin, dtype=np.float64), axis=1) - reach <= (speed + pace) * seconds
+    copies = np.where(near, np.ceil(pace * seconds / np.maximum(reach, MIN_TRACK_STEP)), 0).astype(int) + 1  # (M,)
+    mover = np.repeat(np.arange(len(circles)), copies)  # (K,)
+    step = np.arange(len(mover)) - np.repeat(np.cumsum(copies) - copies, copies)  # (K,) 0 .. copies - 1
+    t = step * seconds / np.maximum(copies[mover] - 1, 1)  # (K,) seconds from now
+    return np.column_stack([centre[mover] + v[mover] * t[:, None], reach[mover]])
 
 
 def _turns(chain: np.ndarray) -> np.ndarray:

@@ -33,7 +33,7 @@ from . import swarm
 from .compiling import compile_static
 from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
-from .grid_route import route
+from .grid_route import route, swept
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty
 from .scene import Scene, edge_capacity_for
@@ -231,7 +231,8 @@ class Planner:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=marks[-1][1] - t0, stages=_stages(marks))
         routed = scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius)
         if routed:
-            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints, scene.bounding_circles())
+            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints,
+                                self._keep_off(scene, start))
         self._prior_goal = goal
         marks.append(("route", time.perf_counter()))
         setup = self._setup_for(scene)
@@ -286,12 +287,28 @@ class Planner:
         return None
 
     def _needs_route(self, problem: PathTensors, start: np.ndarray, goal: np.ndarray, radius: float) -> bool:
-        """Whether PI should start from a grid route: no previous path, the goal jumped, or the path is now blocked."""
+        """Whether PI should start from a grid route.
+
+        When there is no previous path, the goal jumped, the previous path is
+        now blocked, or (prediction on) it would meet a mover within the
+        horizon: a few iterations a frame rarely find the way round a
+        walker on their own.
+        """
         if self._prior is None or self._prior_goal is None or np.linalg.norm(goal - self._prior_goal) > GOAL_JUMP_M:
             return True
         path = np.concatenate([start[None], self._prior, goal[None]])  # (W + 2, 2)
         as_t = torch.as_tensor(path, dtype=self.dtype, device=self.device)[None]
-        return bool(contact_count(as_t, problem.edges, radius)[0] > 0)  # eager: one path, any edge count
+        if contact_count(as_t, problem.edges, radius)[0] > 0:  # eager: one path, any edge count
+            return True
+        return self._predicted_contacts(path, problem, radius)[0] > 0
+
+    def _keep_off(self, scene: Scene, start: np.ndarray) -> np.ndarray:
+        """Circles ``(K, 3)`` a grid route keeps off: the movers now, and with prediction their tracks too."""
+        circles = scene.bounding_circles()  # (M, 5)
+        cfg = self.config
+        if not cfg.predicts:
+            return circles[:, :3]
+        return swept(circles, cfg.prediction_horizon_s, start, cfg.robot_speed)
 
     def _search_box(self, scene: Scene) -> tuple[torch.Tensor, torch.Tensor]:
         """Lower and upper bounds ``(D,)``: the x block then the y block."""

@@ -290,14 +290,18 @@ class Scene:
         return sum(len(o.polygon) for o in self.obstacles) + len(self.discs)
 
     def bounding_circles(self) -> np.ndarray:
-        """``(M, 3)`` circles ``(x, y, reach)``, one around each polygon (its vertices' mean) and each disc."""
+        """``(M, 5)`` circles ``(x, y, reach, vx, vy)``, one round each polygon (its vertices' mean) and each disc.
+
+        The velocity is the obstacle's, m/s: a route that must stay off where
+        a mover will be (:func:`~sepso_planner.engine.grid_route.swept`) needs it.
+        """
         circles = []
         for obs in self.obstacles:
             vertices = np.asarray(obs.polygon, dtype=np.float64)  # (V, 2)
             centre = vertices.mean(axis=0)
-            circles.append((*centre, float(np.linalg.norm(vertices - centre, axis=1).max())))
-        circles += [(*d.center, d.radius) for d in self.discs]
-        return np.array(circles, dtype=np.float64).reshape(-1, 3)
+            circles.append((*centre, float(np.linalg.norm(vertices - centre, axis=1).max()), *obs.velocity))
+        circles += [(*d.center, d.radius, *d.velocity) for d in self.discs]
+        return np.array(circles, dtype=np.float64).reshape(-1, 5)
 
     def edges(self, moving_only: bool = False) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Rows start ``(E, 2)``, end ``(E, 2)``, obstacle velocity ``(E, 2)`` and reach ``(E,)``.
