@@ -1,7 +1,9 @@
 """DPPSO, the paper's particle-by-particle baseline (Eq. DPPSO_V and DPPSO_X).
 
 The same grouped PSO as :mod:`sepso_planner.engine.swarm`, written as plain Python
-loops over groups, particles and dimensions.  It exists to check the tensor
+loops over groups, particles and dimensions; each particle's fitness is the
+engine's exact check run on that one path in numpy, so the loop times the
+method, not a torch dispatch per particle.  It exists to check the tensor
 form against the paper's equations and to time the speed-up the TOF buys;
 ``Planner(config, hyper, iteration=per_particle_iteration)`` runs it.
 """
@@ -11,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from .path_problem import evaluate
+from .geometry import Edges, contact_terms
 from .planner import FreeBest
 from .swarm import SwarmState
 
@@ -48,15 +50,42 @@ def move_per_particle(x, v, pbest_x, gbest_x, tbest_x, c, w, r, v_max, lower, up
     return new_x, new_v
 
 
-def _fitness_per_particle(x, problem, alpha, beta, radius):
-    """Fitness and contact count ``(G, N)`` as nested lists, one particle evaluated at a time."""
-    _, g_count, n_count = x.shape
+def _numpy_edges(edges: Edges, dtype) -> Edges:
+    """The scene's rows as numpy arrays in ``dtype``; DPPSO checks polygons and discs, not a map."""
+    if edges.grid is not None:
+        raise ValueError("the per-particle DPPSO evaluates polygon and disc scenes, not a map")
+    as_np = lambda t: t.detach().cpu().numpy()  # noqa: E731
+    return Edges(as_np(edges.c).astype(dtype), as_np(edges.d).astype(dtype), as_np(edges.valid),
+                 as_np(edges.reach).astype(dtype))
+
+
+def particle_fitness(path: np.ndarray, edges: Edges, alpha: float, beta: float, radius: float) -> tuple[float, float]:
+    """Fitness ``length + alpha·Q^beta`` and ``Q`` of one path ``(P, 2)``, in numpy (the engine's exact check)."""
+    step = np.diff(path, axis=0)  # (S, 2)
+    length = np.sqrt((step * step).sum(axis=1)).sum()
+    pair, last = contact_terms(path[:, 0, None, None], path[:, 1, None, None], edges, radius, radius)  # (S, E, 1)
+    q = pair.sum() + last.sum()
+    return float(length + alpha * q**beta), float(q)
+
+
+def _fitness_per_particle(x: np.ndarray, problem, alpha, beta, radius):
+    """Fitness and contact count ``(G, N)`` as nested lists, one particle at a time, with no torch call.
+
+    ``x`` is ``(D, G, N)`` numpy; each particle's path is its waypoints between start and goal.
+    """
+    if problem.prediction is not None:
+        raise ValueError("the per-particle DPPSO has no moving-obstacle prediction")
+    d_count, g_count, n_count = x.shape
+    w = d_count // 2
+    edges = _numpy_edges(problem.edges, x.dtype)
+    start = problem.start.detach().cpu().numpy().astype(x.dtype)[None]  # (1, 2)
+    goal = problem.goal.detach().cpu().numpy().astype(x.dtype)[None]
     fitness = [[0.0] * n_count for _ in range(g_count)]
     q = [[0.0] * n_count for _ in range(g_count)]
     for g in range(g_count):
         for n in range(n_count):
-            f_one, q_one = evaluate(x[:, g : g + 1, n : n + 1], problem, alpha, beta, radius)  # (1, 1)
-            fitness[g][n], q[g][n] = float(f_one), float(q_one)
+            path = np.concatenate([start, np.stack([x[:w, g, n], x[w:, g, n]], axis=1), goal])  # (W + 2, 2)
+            fitness[g][n], q[g][n] = particle_fitness(path, edges, alpha, beta, radius)
     return fitness, q
 
 
@@ -71,7 +100,7 @@ def per_particle_iteration(state, best, problem, params, w, r, lower, upper, alp
     dev, dt = state.x.device, state.x.dtype
     x = state.x.detach().cpu().numpy()  # (D, G, N)
     d_count, g_count, n_count = x.shape
-    fitness, q = _fitness_per_particle(state.x, problem, alpha, beta, radius)
+    fitness, q = _fitness_per_particle(x, problem, float(alpha), float(beta), float(radius))
 
     pbest_x = state.pbest_x.detach().cpu().numpy().copy()  # (D, G, N)
     pbest_f = state.pbest_f.detach().cpu().tolist()  # (G, N)

@@ -77,7 +77,7 @@ def contact_count_lanes(px: torch.Tensor, py: torch.Tensor, edges: Edges, radius
     Returns:
         ``(B,)`` float tensor of counts.
     """
-    pair, point_last = _contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
+    pair, point_last = contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
     count = pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
     return count if edges.grid is None else count + grid_contact_count_lanes(px, py, edges.grid, radius)
 
@@ -143,7 +143,7 @@ def predicted_contact_count_lanes(
     qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
     qy = py[:, None, :] - edge_v[None, :, 1, None] * t
     clearance = radius + spread * t  # (P, 1, B)
-    pair, point_last = _contact_terms(qx, qy, edges, clearance[1:], clearance[-1:])
+    pair, point_last = contact_terms(qx, qy, edges, clearance[1:], clearance[-1:])
     soon = (t[:-1] < horizon).to(px.dtype)  # (S, 1, B) segments that start within the horizon
     return (pair * soon).sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
@@ -164,8 +164,12 @@ def _clip_to_horizon(px: torch.Tensor, py: torch.Tensor, speed: float, horizon: 
     return torch.where(late, hx, px), torch.where(late, hy, py), t.clamp_max(horizon)
 
 
-def _contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
+def contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
     """Per (segment, edge) contact terms ``(S, E, B)`` and the last point's ``(1, E, B)``.
+
+    Torch tensors, or numpy arrays throughout (the particle-by-particle
+    DPPSO baseline evaluates one path at a time with numpy, so that it
+    times the method and not one torch dispatch per particle).
 
     Path points come as ``(P, 1, B)`` (one path for every edge) or
     ``(P, E, B)`` (a path per edge, as seen from a moving obstacle).  Two
@@ -185,7 +189,7 @@ def _contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
     ex, ey = edges.d[None, :, 0, None] - cx, dy - cy  # (1, E, 1) edge vectors
     ee = ex * ex + ey * ey
     # Kept as float: inductor vectorises a float buffer far better than a bool one.
-    valid = edges.valid.to(qx.dtype)[None, :, None]  # (1, E, 1)
+    valid = _as_float(edges.valid, qx)[None, :, None]  # (1, E, 1)
 
     def near_edge(ox, oy, reach2):
         """Point o ``(K, 1|E, B)`` against each edge: within reach (float), and its winding term, ``(K, E, B)``."""
@@ -196,9 +200,9 @@ def _contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
         near = ((t * t <= reach2 * ee) & (dot >= 0) & (dot <= ee) & (ee > 0)) | (ocx * ocx + ocy * ocy <= reach2)
         # Winding number around counter-clockwise polygons (ray towards +x):
         # summed over all edges, the number of polygons that contain o.
-        up = ((cy <= oy) & (dy > oy) & (t > 0)).to(ox.dtype)
-        down = ((dy <= oy) & (cy > oy) & (t < 0)).to(ox.dtype)
-        return near.to(ox.dtype) * valid + up - down, t
+        up = _as_float((cy <= oy) & (dy > oy) & (t > 0), ox)
+        down = _as_float((dy <= oy) & (cy > oy) & (t < 0), ox)
+        return _as_float(near, ox) * valid + up - down, t
 
     ax, ay = qx[:-1], qy[:-1]  # (S, 1|E, B) segment starts
     ux, uy = qx[1:] - ax, qy[1:] - ay  # (S, 1|E, B) segment vectors
@@ -215,9 +219,14 @@ def _contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):
     # segment has none; its point is tested as a path point).
     dot_c = ux * acx + uy * acy
     near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= 0) & (dot_c <= uu) & (uu > 0)
-    pair = (proper | near_c).to(qx.dtype) * valid + point_a  # (S, E, B)
+    pair = _as_float(proper | near_c, qx) * valid + point_a  # (S, E, B)
     point_last, _ = near_edge(qx[-1:], qy[-1:], (last_radius + extra) ** 2)  # (1, E, B)
     return pair, point_last
+
+
+def _as_float(mask, like):
+    """Boolean ``mask`` in the float dtype of ``like``, for torch tensors and numpy arrays alike."""
+    return mask.to(like.dtype) if isinstance(mask, torch.Tensor) else mask.astype(like.dtype)
 
 
 def to_lanes(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
