@@ -31,7 +31,7 @@ planner:
     beta: 4.0
     robot_radius: 0.08        # clearance, metres: a 5 cm robot with a 3 cm margin (the closed-loop benchmark's)
     shortcut: true            # polish the answer: shortcut + corner tightening (false: the paper's raw path)
-    refine_rounds: 8          # (compiled) tightening sweeps (0 = shortcut only)
+    refine_rounds: 4          # (compiled) tightening sweeps (0 = shortcut only)
     polish_group_bests: true  # (compiled) polish every group's best too; publish the shortest free one
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
     # path at robot_speed meets obstacles keeping their velocities within the horizon; on by default:

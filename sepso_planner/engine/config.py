@@ -38,7 +38,7 @@ class PlannerConfig:
     use_pi: bool = True
     use_at: bool = True
     shortcut: bool = True  # polish the answer: shortcut, then tighten (off: the paper's raw output)
-    refine_rounds: int = 8  # tightening sweeps of the polish (0: shortcut only)
+    refine_rounds: int = 4  # tightening sweeps of the polish (0: shortcut only; 8 shortened paths by 0.01 %)
     polish_group_bests: bool = True  # also polish each group's best and return the shortest free result
     prediction_horizon_s: float = 0.0  # moving-obstacle prediction horizon, seconds (0: off)
     prediction_weight: float = 0.30  # α_p of the prediction penalty α_p·Q_p^β, metres

@@ -40,7 +40,7 @@ PARAMS = (
     ParamSpec("use_pi", True, "Priori initialisation from the previous frame's path"),
     ParamSpec("use_at", True, "Auto truncation"),
     ParamSpec("shortcut", True, "Polish the answer (shortcut, then corner tightening); off: the paper's raw output"),
-    ParamSpec("refine_rounds", 8, "Corner-tightening sweeps of the polish (0: shortcut only)", (0, 64)),
+    ParamSpec("refine_rounds", 4, "Corner-tightening sweeps of the polish (0: shortcut only)", (0, 64)),
     ParamSpec("polish_group_bests", True, "Also polish each group's best path and publish the shortest free one"),
     ParamSpec("prediction_horizon_s", 4.0, "Moving-obstacle prediction horizon, seconds (0: off)", (0.0, 600.0)),
     ParamSpec("prediction_weight", 0.30, "Weight of the prediction penalty, metres (+ weight·Q_p^beta)", (0.0, 1e6)),
