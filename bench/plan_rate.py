@@ -151,13 +151,16 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--profile", action="store_true", help="also print the mean ms of each stage of a plan")
+    p.add_argument("--at-read-every", type=int, default=0,
+                   help="read AT's on-device test back every K iterations (default 0: 8 on CUDA, 1 on the CPU); "
+                        "on a GPU, compare --at-read-every 1 with 8: the same iterations per plan, fewer stalls")
     add_run_args(p)
     args = p.parse_args(argv)
     unknown = [v for v in args.variants.split(",") if v not in VARIANTS]
     if unknown:
         p.error(f"unknown variant(s) {unknown}; choose from {list(VARIANTS)}")
-    if args.frames < 1 or args.dppso_frames < 1:
-        p.error("--frames and --dppso-frames must be >= 1")
+    if args.frames < 1 or args.dppso_frames < 1 or args.at_read_every < 0:
+        p.error("--frames and --dppso-frames must be >= 1 and --at-read-every >= 0")
     return args
 
 
@@ -165,7 +168,8 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     apply_threads(args)
     try:
-        base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile)
+        base = PlannerConfig(device=args.device, seed=args.seed, compile=not args.no_compile,
+                             at_read_every=args.at_read_every)
         frames = stepped_frames(scenario_io.load(args.scenario), max(args.frames, args.dppso_frames))
     except ValueError as exc:
         print(f"plan_rate: {exc}", file=sys.stderr)

@@ -20,3 +20,11 @@ def test_a_small_run_prints_the_profile_and_its_stages_add_up_to_the_plan_time(t
     assert sum(row["polish_picks"].values()) == 3  # every frame's answer is accounted for
     assert dtpso["polish_picks"]["none"] == 3  # the paper's baseline: no polish, and no PI either
     assert dtpso["frames_colliding"] == 3 - dtpso["frames_collision_free"]
+
+
+def test_the_gpu_check_runs_on_the_cpu_with_at_read_back_every_few_iterations(tmp_path):
+    out = tmp_path / "rows.json"
+    assert plan_rate.main(["--frames", "2", "--variants", "SEPSO", "--no-compile", "--device", "cpu",
+                           "--at-read-every", "4", "--json", str(out)]) == 0
+    (row,) = json.loads(out.read_text())
+    assert row["frames_collision_free"] == 2 and row["iterations_per_frame"] >= 5  # AT's minimum, still the rule

@@ -15,6 +15,7 @@ from sepso_planner.engine import planner as planner_module
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 from sepso_planner.engine.status import PlanStatus, StopReason
+from sepso_sim import scenario as scenario_io
 
 BOUNDS = Bounds(0.0, 0.0, 4.0, 4.0)
 WALL = Obstacle("wall", ((1.8, 0.0), (2.2, 0.0), (2.2, 3.0), (1.8, 3.0)))  # gap at the top
@@ -303,3 +304,38 @@ def test_a_plan_times_its_stages_and_a_refused_request_only_its_check():
     assert 0 <= result.polished_from <= planner.config.groups  # the best free particle or a group's best
     refused = planner.plan(scene, (1.5, 1.5), (2.8, 2.8))
     assert list(refused.stages) == ["check"] and not refused.ok
+
+
+def test_at_tested_on_the_device_every_k_iterations_stops_where_the_host_rule_does():
+    # CUDA's path (at_read_every > 1), run on the CPU: same stop iteration, same reason, the same answer.
+    # A loose delta stops AT while the swarm still improves, so iterations kept past the stop would show.
+    from sepso_sim.frames import stepped_frames
+
+    frames = stepped_frames(scenario_io.load("paper"), 4, step=7)
+    hyper = hyperparams.load(hyperparams.shipped("paper_sepso_path"))
+    for seed, (scene, start, goal) in enumerate(frames):
+        answers = []
+        for every in (1, 3, 8):
+            cfg = PlannerConfig(compile=False, seed=seed, particles=40, delta=1.0, shortcut=False, at_read_every=every)
+            answers.append(Planner(cfg, hyper).plan(scene, start, goal))
+        host = answers[0]
+        assert host.stop_reason == StopReason.AUTO_TRUNCATION and host.iterations < 50
+        for device in answers[1:]:
+            assert (device.iterations, device.stop_reason) == (host.iterations, host.stop_reason)
+            np.testing.assert_array_equal(device.waypoints, host.waypoints)
+
+
+def test_device_truncation_notes_the_first_iteration_the_rule_holds():
+    from sepso_planner.engine.truncation import DeviceTruncation
+
+    rng = np.random.default_rng(4)
+    best = np.concatenate([5.0 - np.cumsum(rng.random(12)), np.full(25, -1.0) + rng.normal(0, 0.01, 25)])
+    free = np.where(np.arange(37) < 20, np.inf, best)  # a free path only from iteration 21
+    at = DeviceTruncation(window=20, delta=0.1, min_iterations=5, device=torch.device("cpu"))
+    expected = None
+    for k, (b, f) in enumerate(zip(best, free)):
+        at.update(torch.tensor(b, dtype=torch.float32), torch.tensor(f, dtype=torch.float32))
+        window = np.float32(best[max(0, k - 19): k + 1]).astype(np.float64)
+        if expected is None and k + 1 >= 5 and np.float32(f) <= np.float32(b) and np.std(window) < 0.1:
+            expected = k + 1
+    assert expected is not None and bool(at.stopped) and int(at.stop_iteration) == expected

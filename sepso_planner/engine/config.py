@@ -31,6 +31,7 @@ class PlannerConfig:
     truncation_window: int = 20  # AT: TW
     delta: float = 0.10  # AT: std threshold on the best fitness, metres
     min_iterations: int = 5  # AT never stops before this many (0.2·TW + 1 as in the authors' code)
+    at_read_every: int = 0  # host reads of AT's test every k iterations, tested on the device between (0: CUDA 8, CPU 1)
     time_budget_s: float = 0.0  # stop once a free path is known and this long has passed (0: off, the paper's)
     max_plan_time_s: float = 0.0  # give up after this long without a free path (0: off, the paper's)
     alpha: float = 0.30  # penalty weight, metres
@@ -58,6 +59,8 @@ class PlannerConfig:
                 raise ValueError(f"{name} must be a positive integer, got {value!r}")
         if self.max_iterations is not None and (not isinstance(self.max_iterations, int) or self.max_iterations < 1):
             raise ValueError(f"max_iterations must be a positive integer or None, got {self.max_iterations!r}")
+        if isinstance(self.at_read_every, bool) or not isinstance(self.at_read_every, int) or self.at_read_every < 0:
+            raise ValueError(f"at_read_every must be a non-negative integer, got {self.at_read_every!r}")
         if isinstance(self.refine_rounds, bool) or not isinstance(self.refine_rounds, int) or self.refine_rounds < 0:
             raise ValueError(f"refine_rounds must be a non-negative integer, got {self.refine_rounds!r}")
         for name in ("edge_capacity", "grid_capacity"):

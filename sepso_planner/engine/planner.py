@@ -39,9 +39,11 @@ from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts,
 from .scene import Scene, edge_capacity_for
 from .refine import polish
 from .status import PlanResult, PlanStatus, StopReason
+from .truncation import DeviceTruncation, unless
 
 
 RECOMPILE_LIMIT = 64  # compiled variants per function that a process of engines may need
+AT_READ_EVERY_CUDA = 8  # iterations between host reads of AT's flag on CUDA (the CPU reads every one)
 GOAL_JUMP_M = 0.5  # on a map, a goal that moved further than this since the last plan gets a fresh grid route
 
 
@@ -110,6 +112,7 @@ class Planner:
             self._kernel = compile_static(contact_count_lanes)
         self._polish = compile_static(polish) if config.compile else polish
         self._iteration = step
+        self._read_every = config.at_read_every or (AT_READ_EVERY_CUDA if self.device.type == "cuda" else 1)
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
         self._prior_goal: np.ndarray | None = None  # (2,) the goal the previous path led to
@@ -377,23 +380,41 @@ class Planner:
         last plan's) would end past ``deadline``, a ``perf_counter`` time.
         Without one, the search gives up once another iteration would end
         past ``give_up``: the answer is then no collision-free path, in time.
+        With ``at_read_every`` k > 1 (CUDA's default) AT is tested on the
+        device and the host reads back every k iterations, so the time
+        limits are tested every k iterations, against another k.
         """
         cfg = self.config
         last = time.perf_counter()
-        budget = cfg.iteration_budget
+        budget, every = cfg.iteration_budget, self._read_every
         history: deque[float] = deque(maxlen=cfg.truncation_window)
+        device_at = DeviceTruncation(cfg.truncation_window, cfg.delta, cfg.min_iterations, self.device) \
+            if cfg.use_at and every > 1 else None
         params, lower, upper = setup.params, setup.lower, setup.upper
         for k in range(budget):
             w = setup.inertias[k]
             r = self._uniform(3, 1, cfg.groups, cfg.particles)
             alpha, beta = self._scalar("alpha", cfg.alpha), self._scalar("beta", cfg.beta)
-            state, best = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
-            tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
-            history.append(tbest_f)
-            if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
-                return state, best, k + 1, StopReason.AUTO_TRUNCATION
+            stepped = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
+            if device_at is None:
+                state, best = stepped
+            else:  # past the stop, the iterations run on but are not kept
+                state, best = unless(device_at.stopped, state, stepped[0]), unless(device_at.stopped, best, stepped[1])
+                device_at.update(state.tbest_f, best.f)
+                if (k + 1) % every and k + 1 < budget:
+                    continue
+            if device_at is None:
+                tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
+                history.append(tbest_f)
+                if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
+                    return state, best, k + 1, StopReason.AUTO_TRUNCATION
+            else:
+                read = torch.stack([best.f.double(), device_at.stopped.double(), device_at.stop_iteration.double()])
+                free_f, stopped, stop_iteration = read.tolist()
+                if stopped:
+                    return state, best, int(stop_iteration), StopReason.AUTO_TRUNCATION
             now = time.perf_counter()
-            next_end = now + (now - last) + self._finish_s  # when another iteration and the finish would be done
+            next_end = now + (now - last) + self._finish_s  # when another iteration (or k) and the finish would be done
             if free_f < math.inf and next_end >= deadline:
                 return state, best, k + 1, StopReason.TIME_BUDGET
             if free_f == math.inf and now + (now - last) >= give_up:
