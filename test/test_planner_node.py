@@ -683,6 +683,27 @@ def test_with_use_map_frames_wait_for_a_map_then_plan_clear_of_every_occupied_ce
         kv.key == "map_intake_ms" and kv.value != "nan" for kv in client.diagnostics[-1].status[0].values), 5.0)
 
 
+def test_a_frame_answered_rebuilding_when_use_map_is_switched_on_is_planned_once_the_engines_are_in():
+    g = Graph()
+    try:
+        planner = g.add(PlannerNode(context=g.context, parameter_overrides=FAST))
+        client = g.add(Client(context=g.context))
+        client.map = client.create_publisher(OccupancyGrid, "map", MAP_QOS)
+        assert g.spin_until(client.connected, timeout=10.0)
+        client.map.publish(wall_map())  # kept, not used, while use_map is off
+        (result,) = planner.set_parameters([Parameter("use_map", value=True)])
+        assert result.successful, result.reason
+        stamp = client.send(start=(1.0, 1.0), goal=(3.0, 1.0), obstacles=())
+        assert g.spin_until(lambda: any(d.get("frame_stamp") == {"sec": stamp[0], "nanosec": 0}
+                                        for d in client.statuses), 5.0)
+        first = next(d for d in client.statuses if d.get("frame_stamp") == {"sec": stamp[0], "nanosec": 0})
+        assert first["status"] in ("REBUILDING", "NO_MAP"), first
+        # planned without another frame once the engines with the map check (and the map) are in
+        assert g.spin_until(lambda: (client.final_status(stamp) or {}).get("status") == "OK", timeout=60.0)
+    finally:
+        g.close()
+
+
 @pytest.mark.parametrize("bad, field", [
     (dict(data=[0] * 10), "data"),
     (dict(width=0, data=[]), "info.width"),

@@ -494,7 +494,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         missing = self._map_missing()
         if missing is not None:
             self._answer(missing[0], frame, missing[1])
-            self._waiting = header if missing[0] == NodeStatus.NO_MAP else None  # planned once the map is in
+            self._waiting = header  # planned once the map (NO_MAP) or its engines (REBUILDING) are in
             return
         scene = self._current_scene()
         engine = self._engine_for(scene, header)
