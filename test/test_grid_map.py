@@ -229,6 +229,29 @@ def test_with_prediction_a_short_plan_keeps_off_where_a_walker_will_be(walker_fr
     assert result.ok and result.collision_free and result.predicted_contacts == 0
 
 
+def test_a_mover_that_no_route_avoids_costs_a_route_every_other_frame_not_every_frame(monkeypatch):
+    from sepso_planner.engine import planner as planner_module
+
+    values = np.zeros((40, 120), dtype=np.int8)
+    values[0, :] = values[-1, :] = values[:, 0] = values[:, -1] = 100  # a 6 x 2 m hall
+    grid = GridMap.from_values(values.reshape(-1), 120, 40, 0.05, (0.0, 0.0, 0.0))
+    walker = Disc("walker", (4.0, 1.0), 0.25, (-0.4, 0.0))  # coming down the hall at the robot
+    scene = Scene((), grid.bounds, 0.1, (walker,), grid)
+    routes = []
+    real = planner_module.route
+    monkeypatch.setattr(planner_module, "route", lambda *a, **k: routes.append(1) or real(*a, **k))
+    cfg = PlannerConfig(compile=False, seed=3, max_iterations=2, use_at=False, prediction_horizon_s=4.0,
+                        robot_speed=0.5, prediction_spread=0.4)  # its clearance grows past the hall's width
+    planner = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
+    routed = []
+    for _ in range(5):
+        before = len(routes)
+        result = planner.plan(scene, (0.5, 1.0), (5.5, 1.0))
+        assert result.ok and result.predicted_contacts > 0
+        routed.append(len(routes) - before)
+    assert routed == [1, 1, 0, 1, 0]  # the first plan, then a route for the mover only after a frame without one
+
+
 def test_keep_corners_places_every_corner_and_spreads_the_rest_by_length():
     from sepso_planner.engine.grid_route import keep_corners
 

@@ -116,6 +116,7 @@ class Planner:
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
         self._prior_goal: np.ndarray | None = None  # (2,) the goal the previous path led to
+        self._routed_for_movers = False  # whether the last plan's route was made because its prior would meet a mover
         self._finish_s = 0.0  # how long the last plan's polish and result took: the time budget reserves it
         self._scalars: dict[str, tuple[float, torch.Tensor]] = {}  # role -> (value, () tensor holding it)
         self._setup: tuple | None = None  # (key, SearchSetup) of the last bounds planned in
@@ -197,7 +198,7 @@ class Planner:
 
     def reset(self, seed: int | None = None) -> None:
         """Forget the previous path (the next plan seeds PI around the straight line); reseed if ``seed`` is given."""
-        self._prior = None
+        self._prior, self._routed_for_movers = None, False
         if seed is not None:
             self._generator.manual_seed(seed)
 
@@ -295,7 +296,9 @@ class Planner:
         When there is no previous path, the goal jumped, the previous path is
         now blocked, or (prediction on) it would meet a mover within the
         horizon: a few iterations a frame rarely find the way round a
-        walker on their own.
+        walker on their own.  A path that still would after a route made
+        for that reason keeps the next frame's search to the swarm: a mover
+        that no route avoids would otherwise cost a route every frame.
         """
         if self._prior is None or self._prior_goal is None or np.linalg.norm(goal - self._prior_goal) > GOAL_JUMP_M:
             return True
@@ -303,7 +306,11 @@ class Planner:
         as_t = torch.as_tensor(path, dtype=self.dtype, device=self.device)[None]
         if contact_count(as_t, problem.edges, radius)[0] > 0:  # eager: one path, any edge count
             return True
-        return self._predicted_contacts(path, problem, radius)[0] > 0
+        routed_for_movers, self._routed_for_movers = self._routed_for_movers, False
+        if routed_for_movers or self._predicted_contacts(path, problem, radius)[0] == 0:
+            return False
+        self._routed_for_movers = True
+        return True
 
     def _keep_off(self, scene: Scene, start: np.ndarray) -> np.ndarray:
         """Circles ``(K, 3)`` a grid route keeps off: the movers now, and with prediction their tracks too."""
