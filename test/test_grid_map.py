@@ -215,17 +215,17 @@ def crossing_room():
 @pytest.mark.parametrize("walker_from_the_start", [True, False])
 def test_with_prediction_a_short_plan_keeps_off_where_a_walker_will_be(walker_from_the_start):
     # Two iterations a plan, as on a loaded map: too few to find a way round a walker from the last path
-    # alone. The grid route keeps off the walker's track over the horizon, on the first plan and when the
-    # last path would meet a mover; routing round the walker's circle of now alone gave Q_p = 1 both times.
+    # alone. When the last path would meet a mover, a grid route that keeps off the walker's track over
+    # the horizon seeds the next plan; without it the path met the walker again (Q_p = 1).
     grid, walker = crossing_room()
     cfg = PlannerConfig(compile=False, seed=3, max_iterations=2, use_at=False, prediction_horizon_s=4.0,
                         robot_speed=0.5)
     planner = Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
     start, goal = (1.5, 2.0), (5.5, 2.0)
-    if not walker_from_the_start:
-        first = planner.plan(Scene((), grid.bounds, 0.1, grid=grid), start, goal)
-        assert first.ok and first.length == pytest.approx(4.0, abs=0.01)  # the straight line, the walker unseen
-    result = planner.plan(Scene((), grid.bounds, 0.1, (walker,), grid), start, goal)
+    crossed = Scene((), grid.bounds, 0.1, (walker,), grid)
+    first = planner.plan(crossed if walker_from_the_start else Scene((), grid.bounds, 0.1, grid=grid), start, goal)
+    assert first.ok and (walker_from_the_start or first.length == pytest.approx(4.0, abs=0.01))  # unseen: straight
+    result = planner.plan(crossed, start, goal)
     assert result.ok and result.collision_free and result.predicted_contacts == 0
 
 

@@ -13,10 +13,11 @@ clearance in it (so a coarse cell is free only if all of it is), and its
 one route is one Dijkstra run in scipy's C code.  The cells near the
 scene's other obstacles (``keep_off``: bounding circles of the moving boxes
 and walkers) are taken out of the graph for that route, so a path that a
-walker blocked is not rerouted through the walker.  With prediction on,
-the circles also cover where each mover the robot could meet will be over
-the horizon (:func:`swept`): a walker crossing the robot's way is then
-passed behind, where it no longer is, instead of in front.
+walker blocked is not rerouted through the walker.  For a path that would
+meet a mover (the planner's prediction), the circles can also cover where
+each mover the robot could meet will be over the horizon (:func:`swept`): a
+walker crossing the robot's way is then passed behind, where it no longer
+is, instead of in front.
 
 The cell chain is then pulled tight (from each kept point, the farthest
 later point in sight: over free coarse cells, or keeping a free coarse

@@ -233,15 +233,12 @@ class Planner:
         marks.append(("check", time.perf_counter()))
         if rejection is not None:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=marks[-1][1] - t0, stages=_stages(marks))
-        routed = scene.grid is not None and self.config.use_pi and self._needs_route(problem, start, goal, scene.robot_radius)
-        if routed:
-            self._prior = route(scene.grid, start, goal, scene.robot_radius, self.config.waypoints,
-                                self._keep_off(scene, start))
+        beside = self._route_prior(scene, problem, start, goal) if scene.grid is not None and self.config.use_pi else None
         self._prior_goal = goal
         marks.append(("route", time.perf_counter()))
         setup = self._setup_for(scene)
         lower, upper, params = setup.lower, setup.upper, setup.params
-        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, routed))
+        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, beside))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         cfg = self.config
         deadline = t0 + cfg.time_budget_s if cfg.time_budget_s > 0 else math.inf
@@ -290,35 +287,49 @@ class Planner:
             return PlanStatus.GOAL_IN_COLLISION, f"goal {goal.tolist()} is inside or too close to an obstacle"
         return None
 
-    def _needs_route(self, problem: PathTensors, start: np.ndarray, goal: np.ndarray, radius: float) -> bool:
-        """Whether PI should start from a grid route.
+    def _route_prior(self, scene: Scene, problem: PathTensors, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
+        """On a map, make a grid route PI's prior when it is due; returns the straight line ``(W, 2)`` to seed beside it.
 
-        When there is no previous path, the goal jumped, the previous path is
-        now blocked, or (prediction on) it would meet a mover within the
-        horizon: a few iterations a frame rarely find the way round a
-        walker on their own.  A path that still would after a route made
-        for that reason keeps the next frame's search to the swarm: a mover
-        that no route avoids would otherwise cost a route every frame.
+        A fresh route (first plan, a goal jump, the last path blocked) keeps
+        off the movers as they are now: a track would shut a corridor that
+        a mover walks along, where the swarm can dodge it.  A route for a last path that would
+        meet a mover keeps off their tracks over the horizon
+        (:func:`grid_route.swept`); if none is open, the last path stays.
+        """
+        reason = self._route_reason(problem, start, goal, scene.robot_radius)
+        if reason is None:
+            return None
+        circles = scene.bounding_circles()  # (M, 5)
+        cfg = self.config
+        fresh = reason == "fresh"
+        keep_off = circles[:, :3] if fresh else swept(circles, cfg.prediction_horizon_s, start, cfg.robot_speed)
+        prior = route(scene.grid, start, goal, scene.robot_radius, cfg.waypoints, keep_off)
+        if prior is None and not fresh:
+            return None
+        self._prior = prior
+        return self._straight(start, goal)  # a route is a detour by construction: the straight line competes
+
+    def _route_reason(self, problem: PathTensors, start: np.ndarray, goal: np.ndarray, radius: float) -> str | None:
+        """``"fresh"``, ``"movers"`` or None: why PI should start from a grid route this frame.
+
+        Fresh when there is no previous path, the goal jumped or the
+        previous path is now blocked; movers when (prediction on) it would
+        meet a mover within the horizon, as a few iterations a frame rarely
+        find the way round a walker crossing it.  A path that still would
+        after a route for the movers leaves the next frame to the swarm: a
+        mover that no route avoids would otherwise cost a route every frame.
         """
         if self._prior is None or self._prior_goal is None or np.linalg.norm(goal - self._prior_goal) > GOAL_JUMP_M:
-            return True
+            return "fresh"
         path = np.concatenate([start[None], self._prior, goal[None]])  # (W + 2, 2)
         as_t = torch.as_tensor(path, dtype=self.dtype, device=self.device)[None]
         if contact_count(as_t, problem.edges, radius)[0] > 0:  # eager: one path, any edge count
-            return True
+            return "fresh"
         routed_for_movers, self._routed_for_movers = self._routed_for_movers, False
         if routed_for_movers or self._predicted_contacts(path, problem, radius)[0] == 0:
-            return False
+            return None
         self._routed_for_movers = True
-        return True
-
-    def _keep_off(self, scene: Scene, start: np.ndarray) -> np.ndarray:
-        """Circles ``(K, 3)`` a grid route keeps off: the movers now, and with prediction their tracks too."""
-        circles = scene.bounding_circles()  # (M, 5)
-        cfg = self.config
-        if not cfg.predicts:
-            return circles[:, :3]
-        return swept(circles, cfg.prediction_horizon_s, start, cfg.robot_speed)
+        return "movers"
 
     def _search_box(self, scene: Scene) -> tuple[torch.Tensor, torch.Tensor]:
         """Lower and upper bounds ``(D,)``: the x block then the y block."""
@@ -330,19 +341,20 @@ class Planner:
     def _uniform(self, *shape) -> torch.Tensor:
         return torch.rand(shape, generator=self._generator, device=self.device, dtype=self.dtype)
 
+    def _straight(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
+        """The ``W`` waypoints ``(W, 2)`` evenly along the straight line from ``start`` to ``goal``."""
+        frac = np.arange(1, self.config.waypoints + 1)[:, None] / (self.config.waypoints + 1)
+        return start + frac * (goal - start)
+
     def _prior_vector(self, start: np.ndarray, goal: np.ndarray, straight: bool = False) -> np.ndarray | None:
         """The PI centre ``(D,)``: the previous best path, else (or if ``straight``) the straight line."""
         if not (self.config.use_pi or straight):
             return None
-        w = self.config.waypoints
-        prior = None if straight else self._prior
-        if prior is None:
-            frac = np.arange(1, w + 1)[:, None] / (w + 1)
-            prior = start + frac * (goal - start)  # (W, 2)
+        prior = self._straight(start, goal) if straight or self._prior is None else self._prior  # (W, 2)
         return np.concatenate([prior[:, 0], prior[:, 1]])
 
-    def _initial_swarm(self, start, goal, lower, upper, params, routed: bool = False):
-        """Uniform positions, a fraction γ of each group seeded around the PI centre (a fresh grid route if ``routed``)."""
+    def _initial_swarm(self, start, goal, lower, upper, params, beside: np.ndarray | None = None):
+        """Uniform positions, a fraction γ of each group seeded around the PI centre, and ``beside`` ``(W, 2)`` too."""
         cfg = self.config
         d, g, n = cfg.dims, cfg.groups, cfg.particles
         span = (upper - lower)[:, None, None]  # (D, 1, 1)
@@ -357,9 +369,9 @@ class Planner:
             x = torch.cat([around, x[:, :, seeded:]], dim=2)
             x = torch.maximum(torch.minimum(x, upper[:, None, None]), lower[:, None, None])
             x[:, 0, 0] = c[:, 0, 0].clamp(lower, upper)  # the prior path itself competes too
-            if routed and g > 1:  # and beside a grid route (a detour by construction), the straight line
-                line = self._prior_vector(start, goal, straight=True)
-                x[:, 1, 0] = torch.as_tensor(line, dtype=self.dtype, device=self.device).clamp(lower, upper)
+            if beside is not None and g > 1:
+                other = np.concatenate([beside[:, 0], beside[:, 1]])  # (D,)
+                x[:, 1, 0] = torch.as_tensor(other, dtype=self.dtype, device=self.device).clamp(lower, upper)
         return x, v
 
     def _setup_for(self, scene: Scene) -> "SearchSetup":
