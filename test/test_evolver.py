@@ -13,6 +13,8 @@ from sepso_planner.engine.planner import Planner
 from sepso_sim.frames import stepped_frames
 from sepso_sim import scenario as scenario_io
 from sepso_planner.evolver import lower, problems
+from sepso_planner.evolver.backends import LocalBackend
+from sepso_planner.evolver.chunks import Evaluator
 from sepso_planner.evolver.objectives import EpisodeObjective, LFVObjective
 from sepso_planner.evolver.upper import SEARCH_BOUNDS, UpperSwarm, search_box
 from sepso_planner.evolver.workflow import Workflow, generator
@@ -117,7 +119,7 @@ def test_upper_candidates_stay_in_the_search_box_and_start_from_the_given_table(
 def test_evolver_improves_the_sphere_score_within_a_few_evolutions():
     objective = LFVObjective(problems.benchmark("sphere", dims=10), particles=5, iterations=60)
     upper = UpperSwarm(8, 2, 6, generator(42, 0, 2))
-    workflow = Workflow(upper, objective, seed=42, device="cpu")
+    workflow = Workflow(upper, Evaluator((objective,), ("sphere",), LocalBackend(), chunks=3), seed=42)
     records = [workflow.step() for _ in range(6)]
     assert records[-1].best_score < 0.5 * records[0].best_score
     assert all(a.best_score >= b.best_score for a, b in zip(records, records[1:]))

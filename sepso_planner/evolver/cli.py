@@ -1,19 +1,24 @@
 """``evolve``: evolve a hyper-parameter table offline and write it as a planner YAML file.
 
-    ros2 run sepso_planner evolve --problem path --scenario paper --evolutions 40 \\
-        --candidates-per-group 2 --out config/hyperparams/my_path.yaml
+    ros2 run sepso_planner evolve --problem path --scenario paper crowded:frames=10 --evolutions 40 \\
+        --candidates-per-group 2 --holdout depot seeds=1000,1001 --out config/hyperparams/my_path.yaml
 
 Point the planner's ``hyperparams_file`` at the result.  Beside it, under
 ``--log-dir`` (default ``log/evolve/<name>``), go ``history.csv`` (the best
-score per evolution), ``curve.png`` (the paper's Fig. SE_curves) and
-``checkpoint.pt`` (every ``--checkpoint-every`` evolutions and on exit);
-``--resume`` continues from the checkpoint, Ctrl-C saves what the run has and
-exits with 130.  ROS arguments (``--ros-args ... [--]``) are ignored.
+score per evolution, and the best table's score on each scenario),
+``curve.png`` (the paper's Fig. SE_curves) and ``checkpoint.pt`` (every
+``--checkpoint-every`` evolutions and on exit); ``--resume`` continues from
+the checkpoint, Ctrl-C saves what the run has and exits with 130.  The
+candidates are scored in ``--chunks`` chunks per scenario, here one after
+another or with ``--backend ray`` on a Ray cluster's workers; the backend
+does not change the result.  ROS arguments (``--ros-args ... [--]``) are
+ignored.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import sys
 from pathlib import Path
@@ -27,19 +32,24 @@ from sepso_planner.engine import hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 
-from . import problems
-from .objectives import EpisodeObjective, LFVObjective
+from . import holdout, problems, scenarios
+from .backends import BACKENDS, open_backend
+from .chunks import Evaluator
+from .objectives import LFVObjective
+from .streams import INIT_STREAM, generator
 from .upper import UpperSwarm
-from .workflow import INIT_STREAM, Workflow, generator, load_checkpoint, save_checkpoint
+from .workflow import Workflow, load_checkpoint, save_checkpoint
 
 PROBLEMS = ("path", *problems.FUNCTIONS)
 # The settings that define a run: stored in checkpoints and YAML metadata; a resumed
-# run must share them all but evolutions and final_repeats.
+# run must share them all but those in RESUME_MAY_CHANGE.  The backend is not one:
+# it does not change the result.
 RUN_KEYS = (
     "problem", "objective", "scenario", "frames", "frame_step", "frame", "candidates_per_group", "repeats",
     "aggregate", "iterations", "final_repeats", "groups", "particles", "dims", "seed", "init",
-    "iteration_weight", "no_path_penalty", "evolutions",
+    "iteration_weight", "no_path_penalty", "evolutions", "chunks", "holdout",
 )
+RESUME_MAY_CHANGE = ("evolutions", "final_repeats", "holdout")
 
 
 def strip_ros_args(argv: list[str]) -> list[str]:
@@ -81,7 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     a("--problem", choices=PROBLEMS, default="path", help="what the lower swarm minimises (default path)")
     a("--objective", choices=("lfv", "episode"), help="lfv: lowest fitness after T iterations on one instance; "
       "episode (path only): a dynamic episode with PI and AT (default: episode for path, lfv otherwise)")
-    a("--scenario", default="paper", help="scenario name or YAML path for --problem path (default paper)")
+    a("--scenario", nargs="+", default=["paper"], metavar="SPEC", help="--problem path: the scenarios a score "
+      "is the mean over, each NAME_OR_YAML[:frames=F][:step=S][:repeats=K][:frame=I], unnamed keys from "
+      "--frames, --frame-step, --repeats, --frame (default paper)")
+    a("--holdout", nargs="+", metavar="SPEC", help="--problem path: scenarios (specs as --scenario's) and "
+      f"seeds=S1,S2,... scored only at the end, the result beside {holdout.REFERENCE}; without scenarios the "
+      f"--scenario ones, without seeds the planner seeds {','.join(map(str, holdout.DEFAULT_SEEDS))}")
     a("--frames", type=_positive, default=20, help="episode frames (default 20)")
     a("--frame-step", type=_positive, default=1, help="episode: plan every N-th frame, so 30 frames with "
       "step 3 span the paper's 100-frame run (default 1)")
@@ -109,7 +124,16 @@ def build_parser() -> argparse.ArgumentParser:
     a("--log-dir", type=Path, help="history.csv, curve.png and checkpoint.pt (default log/evolve/<out name>)")
     a("--checkpoint-every", type=_positive, default=5, help="evolutions between checkpoints (default 5)")
     a("--resume", action="store_true", help="continue from the checkpoint in --log-dir")
-    a("--threads", type=int, default=0, help="torch CPU threads (default: torch's choice)")
+    a("--chunks", type=_positive, default=8, help="chunks the candidates are cut into per scenario, each one "
+      "batched run on its own random stream; a run setting (default 8)")
+    a("--backend", choices=BACKENDS, default="local", help="local: the chunks one after another here; ray: as "
+      "tasks on a Ray cluster's workers (default local)")
+    a("--address", help="--backend ray: the cluster to use (HEAD:6379 or auto; default: start a local one)")
+    a("--workers", type=_positive, help="--backend ray without --address: the local cluster's workers "
+      "(default: CPU cores / threads)")
+    a("--max-retries", type=int, default=3, help="--backend ray: reruns of a chunk whose worker died (default 3)")
+    a("--threads", type=int, default=0, help="torch CPU threads of this process (local) or of each Ray task "
+      "(default: torch's choice here, 1 per Ray task)")
     a("--no-compile", action="store_true", help="run the lower swarms eagerly (no torch.compile)")
     return p
 
@@ -121,10 +145,18 @@ def parse_args(argv=None) -> argparse.Namespace:
     args.objective = args.objective or ("episode" if path else "lfv")
     if args.objective == "episode" and not path:
         p.error("--objective episode needs --problem path")
-    if args.seed < 0 or args.threads < 0 or args.final_repeats < 0:
-        p.error("--seed, --threads and --final-repeats must be >= 0")
+    if min(args.seed, args.threads, args.final_repeats, args.max_retries) < 0:
+        p.error("--seed, --threads, --final-repeats and --max-retries must be >= 0")
     if args.frame < 0:
         p.error("--frame must be >= 0")
+    if args.backend != "ray" and (args.address or args.workers):
+        p.error("--address and --workers need --backend ray")
+    if args.address and args.workers:
+        p.error("--workers sizes a local cluster; with --address the cluster has its own")
+    try:
+        _parse_parts(args, path)
+    except ValueError as exc:
+        p.error(str(exc))
     args.particles = args.particles or (170 if path else 10)
     args.iterations = args.iterations or (30 if path else 1400)
     args.log_dir = args.log_dir or Path("log") / "evolve" / args.out.stem
@@ -142,35 +174,70 @@ def parse_args(argv=None) -> argparse.Namespace:
     return args
 
 
+def _parse_parts(args, path: bool) -> None:
+    """``args.parts`` (the scenario specs, ``()`` for a function) and ``args.held_out`` (specs, seeds) or None."""
+    defaults = {"frames": args.frames, "frame_step": args.frame_step, "repeats": args.repeats, "frame": args.frame}
+    args.parts = scenarios.parse_specs(args.scenario, defaults) if path else ()
+    args.held_out = None
+    if args.holdout is None:
+        return
+    if not path:
+        raise ValueError("--holdout needs --problem path")
+    if args.groups != 8:
+        raise ValueError(f"--holdout compares with {holdout.REFERENCE}, a table of 8 groups; --groups is {args.groups}")
+    seeds = [item for item in args.holdout if item.startswith("seeds=")]
+    try:
+        seed_list = tuple(int(v) for item in seeds for v in item[len("seeds="):].split(","))
+    except ValueError:
+        raise ValueError(f"--holdout: expected seeds=S1,S2,... of integers, got {seeds}") from None
+    specs = scenarios.parse_specs([item for item in args.holdout if item not in seeds], defaults)
+    args.held_out = (specs or args.parts, seed_list or holdout.DEFAULT_SEEDS)
+
+
 def _load_init(name: str, groups: int) -> np.ndarray:
     path = Path(name) if Path(name).suffix else hyperparams.shipped(name)
     return hyperparams.load(path, expect_groups=groups).table
 
 
-def build_objective(args, device: torch.device):
-    """The objective the arguments describe, on ``device``."""
-    compile = not args.no_compile
+def part_objective(args, spec: scenarios.ScenarioSpec, device: torch.device):
+    """The objective of one scenario part, as the arguments describe it, on ``device``."""
+    config = PlannerConfig(groups=args.groups, particles=args.particles, device=str(device))
+    return scenarios.objective_for(spec, args.objective, config, device, iterations=args.iterations,
+                                   aggregate=args.aggregate, iteration_weight=args.iteration_weight,
+                                   no_path_penalty=args.no_path_penalty, compile=not args.no_compile)
+
+
+def build_evaluator(args, device: torch.device, backend) -> Evaluator:
+    """Every part's objective, on ``device``, scored in ``--chunks`` chunks on ``backend``."""
     if args.problem != "path":
         problem = problems.benchmark(args.problem, args.dims, device=device)
-        return LFVObjective(problem, args.particles, args.iterations, args.repeats, compile, args.aggregate)
-    config = PlannerConfig(groups=args.groups, particles=args.particles, device=str(device))
-    if args.objective == "lfv":
-        frame = problems.scenario_frames(args.scenario, args.frame + 1, config, device)[args.frame]
-        return LFVObjective(frame, args.particles, args.iterations, args.repeats, compile, args.aggregate)
-    frames = tuple(problems.scenario_frames(args.scenario, args.frames, config, device, step=args.frame_step))
-    return EpisodeObjective(frames, config, args.repeats, args.iteration_weight, args.no_path_penalty, compile)
+        objective = LFVObjective(problem, args.particles, args.iterations, args.repeats, not args.no_compile,
+                                 args.aggregate)
+        return Evaluator((objective,), (args.problem,), backend, args.chunks, device, progress=True)
+    objectives = tuple(part_objective(args, spec, device) for spec in args.parts)
+    return Evaluator(objectives, tuple(s.label for s in args.parts), backend, args.chunks, device, progress=True)
 
 
 def run_settings(args) -> dict:
-    """The settings that define a run (stored in checkpoints and the YAML metadata)."""
+    """The settings that define a run (stored in checkpoints and the YAML metadata).
+
+    For the path problem ``scenario`` lists each part's settings (the
+    defaults ``--frames`` etc. are in them).
+    """
     settings = {k: getattr(args, k) for k in RUN_KEYS}
     if args.problem != "path":
         settings.update(scenario=None, frames=None, frame_step=None, frame=None, iteration_weight=None,
                         no_path_penalty=None)
-    elif args.objective == "episode":
-        settings.update(dims=None, frame=None, iterations=None, aggregate=None)
+        return settings
+    settings.update(scenario=[s.settings(args.objective) for s in args.parts], frames=None, frame_step=None,
+                    frame=None, repeats=None, dims=None)
+    if args.held_out:
+        specs, seeds = args.held_out
+        settings["holdout"] = {"scenarios": [s.settings(args.objective) for s in specs], "seeds": list(seeds)}
+    if args.objective == "episode":
+        settings.update(iterations=None, aggregate=None)
     else:
-        settings.update(dims=None, frames=None, frame_step=None, iteration_weight=None, no_path_penalty=None)
+        settings.update(iteration_weight=None, no_path_penalty=None)
     return settings
 
 
@@ -188,30 +255,41 @@ def metadata(args, settings: dict, score: float, evolutions: int, best_seen: flo
     }
 
 
-def write_outputs(args, workflow: Workflow, settings: dict, chosen=None) -> None:
+def score_held_out(args, table: np.ndarray, device: torch.device) -> dict:
+    """``table`` ``(G, 6)`` and the paper's set on the held-out parts and seeds (:mod:`.holdout`)."""
+    specs, seeds = args.held_out
+    parts = [(s.label, part_objective(args, dataclasses.replace(s, repeats=1), device)) for s in specs]
+    reference = hyperparams.load(hyperparams.shipped(holdout.REFERENCE), expect_groups=args.groups).table
+    return holdout.report({"evolved": table, holdout.REFERENCE: reference}, parts, seeds, device)
+
+
+def write_outputs(args, workflow: Workflow, settings: dict, chosen=None, held_out: dict | None = None) -> None:
     """YAML, CSV, PNG and checkpoint from the last whole evolution.
 
     The YAML holds ``chosen`` (table, score) from the final selection, else
-    the best table seen; nothing is written before a first whole evolution.
+    the best table seen, and the ``held_out`` report beside the settings'
+    ``holdout``; nothing is written before a first whole evolution.
     """
     mon = workflow.monitor
     mon.load_state_dict(workflow.snapshot["monitor"])  # drop a half-recorded evolution
     if mon.best_table is not None:
         table, score = chosen or (mon.best_table, mon.best_score)
         meta = metadata(args, settings, score, len(mon.records), mon.best_score)
+        if held_out:
+            meta["holdout"] = {**settings["holdout"], "reference": holdout.REFERENCE, **held_out}
         hyperparams.save(HyperParams(np.round(table, 6), meta), args.out)
     mon.write_csv(args.log_dir / "history.csv")
     mon.plot(args.log_dir / "curve.png", f"H-SEPSO on {args.problem} ({args.objective})")
     save_checkpoint(args.log_dir / "checkpoint.pt", workflow, settings)
 
 
-def build_workflow(args, settings: dict, device: torch.device) -> Workflow:
-    objective = build_objective(args, device)
+def build_workflow(args, settings: dict, device: torch.device, backend) -> Workflow:
+    evaluator = build_evaluator(args, device, backend)
     upper = UpperSwarm(args.groups, args.candidates_per_group, args.evolutions,
                        generator(args.seed, 0, INIT_STREAM), start=args.init_table)
-    workflow = Workflow(upper, objective, args.seed, device)
+    workflow = Workflow(upper, evaluator, args.seed)
     if args.resume:
-        saved = load_checkpoint(args.log_dir / "checkpoint.pt", settings, ignore=("evolutions", "final_repeats"))
+        saved = load_checkpoint(args.log_dir / "checkpoint.pt", settings, ignore=RESUME_MAY_CHANGE)
         workflow.load_state_dict(saved)
     return workflow
 
@@ -231,25 +309,42 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     if args.threads:
         torch.set_num_threads(args.threads)
+    try:
+        backend = open_backend(args.backend, args.address, args.workers, args.threads or 1, args.max_retries)
+    except (ConnectionError, RuntimeError) as exc:
+        print(f"evolve: --backend {args.backend}: {exc}", file=sys.stderr)
+        return 2
+    with backend:
+        return run_with(args, backend)
+
+
+def run_with(args, backend) -> int:
+    """The whole command on an open backend: evolve, select, score the held-out work, write; the exit code."""
     device = PlannerConfig(device=args.device).torch_device()
     settings = run_settings(args)
     try:
-        workflow = build_workflow(args, settings, device)
-    except ValueError as exc:
+        workflow = build_workflow(args, settings, device, backend)
+    except (ValueError, FileNotFoundError) as exc:
         print(f"evolve: {exc}", file=sys.stderr)
         return 2
     try:
         evolve(args, workflow, settings)
         chosen = workflow.select(args.final_repeats) if args.final_repeats else None
+        table = chosen[0] if chosen else workflow.monitor.best_table
+        held_out = score_held_out(args, table, device) if args.held_out else None
     except KeyboardInterrupt:
         write_outputs(args, workflow, settings)
         print(f"\nevolve: interrupted after {workflow.snapshot['upper']['evolution']} of {args.evolutions} evolutions; "
               f"saved what it had to {args.out} and {args.log_dir} (continue with --resume)", file=sys.stderr)
         return 130
-    write_outputs(args, workflow, settings, chosen)
+    write_outputs(args, workflow, settings, chosen, held_out)
     score = chosen[1] if chosen else workflow.monitor.best_score
     print(f"evolve: score {score:.6g} after {workflow.evolution} evolutions "
           f"(best seen {workflow.monitor.best_score:.6g}); wrote {args.out}, {args.log_dir}/history.csv, curve.png, checkpoint.pt")
+    if held_out:
+        mean = held_out["mean_score"]
+        print(f"evolve: held out ({len(held_out['results'])} scenarios x {len(args.held_out[1])} seeds): "
+              f"score {mean['evolved']:.6g}, {holdout.REFERENCE} {mean[holdout.REFERENCE]:.6g}")
     return 0
 
 

@@ -1,13 +1,17 @@
 """The evolution loop: ask the upper swarm, score the candidates, tell the scores, record; checkpoints.
 
 Every evolution draws from generators derived from (run seed, evolution,
-stream), never from a running one, so a run resumed from a checkpoint draws
-exactly what the uninterrupted run would have and ends with the same table.
+stream, ...), never from a running one (:mod:`.streams`), so a run resumed
+from a checkpoint draws exactly what the uninterrupted run would have and
+ends with the same table, whichever backend scores the candidates
+(:mod:`.chunks`).  A checkpoint is written atomically after whole
+evolutions only, so a driver killed at any moment leaves the last one
+intact.
 
 A score is noisy (one or a few lower runs), so the best score seen is partly
 luck.  :meth:`Workflow.select` counters that after the run: it re-scores
 every upper particle's personal best on fresh draws with more repeats (as
-repeated calls of the objective with its own batch shape, so nothing is
+repeated calls of the evaluator with its own batch shapes, so nothing is
 compiled again), and the best by that score is the answer.
 """
 
@@ -19,29 +23,21 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from .chunks import Evaluator
 from .monitor import Monitor, Record
+from .streams import LOWER_STREAM, SELECT_STREAM, UPPER_STREAM, generator
 from .upper import UpperSwarm
 
-LOWER_STREAM, UPPER_STREAM, INIT_STREAM, SELECT_STREAM = 0, 1, 2, 3
-CHECKPOINT_FORMAT = 1
-
-
-def generator(seed: int, evolution: int, stream: int, device="cpu", call: int | None = None) -> torch.Generator:
-    """A fresh generator for one evolution's stream (and ``call`` within it), seeded from those numbers."""
-    entropy = [seed, evolution, stream] + ([] if call is None else [call])
-    state = np.random.SeedSequence(entropy).generate_state(1, np.uint64)[0]
-    gen = torch.Generator(device=device)
-    gen.manual_seed(int(state))
-    return gen
+# 2: scores per scenario part in the records, and each chunk on its own lower stream
+CHECKPOINT_FORMAT = 2
 
 
 class Workflow:
-    """Runs the upper swarm on an objective, one evolution per :meth:`step`."""
+    """Runs the upper swarm on an evaluator's parts, one evolution per :meth:`step`."""
 
-    def __init__(self, upper: UpperSwarm, objective, seed: int, device, monitor: Monitor | None = None):
-        self.upper, self.objective, self.seed = upper, objective, seed
-        self.device = torch.device(device)
-        self.monitor = monitor or Monitor()
+    def __init__(self, upper: UpperSwarm, evaluator: Evaluator, seed: int, monitor: Monitor | None = None):
+        self.upper, self.evaluator, self.seed = upper, evaluator, seed
+        self.monitor = monitor or Monitor(evaluator.labels)
         self.snapshot = self.state_dict()  # the state after the last whole evolution
 
     @property
@@ -54,24 +50,21 @@ class Workflow:
         t0 = time.perf_counter()
         e = self.upper.evolution
         tables = self.upper.ask()  # (H, G, 6)
-        result = self.objective.evaluate(tables, generator(self.seed, e, LOWER_STREAM, self.device))
+        result = self.evaluator.evaluate(tables, (self.seed, e, LOWER_STREAM))
         self.upper.tell(result.scores, generator(self.seed, e, UPPER_STREAM))
-        record = self.monitor.record(tables, result.scores, result.evaluations, time.perf_counter() - t0)
+        record = self.monitor.record(tables, result.parts, result.evaluations, time.perf_counter() - t0)
         self.snapshot = self.state_dict()
         return record
 
     def select(self, repeats: int) -> tuple[np.ndarray, float]:
-        """Re-score the personal bests with at least ``repeats`` fresh runs each.
+        """Re-score the personal bests with at least ``repeats`` fresh runs each on every part.
 
-        Returns the best table ``(G, 6)`` by that score, and the score.
+        Returns the best table ``(G, 6)`` by the mean over parts of that score, and the score.
         """
         tables = self.upper.personal_bests()  # (H, G, 6)
-        calls = -(-repeats // self.objective.repeats)
-        scores = np.stack([
-            self.objective.evaluate(tables, generator(self.seed, self.evolution, SELECT_STREAM, self.device, i)).scores
-            for i in range(calls)
-        ])  # (calls, H)
-        combined = self.objective.combine(scores)  # (H,)
+        calls = -(-repeats // self.evaluator.repeats)
+        results = [self.evaluator.evaluate(tables, (self.seed, self.evolution, SELECT_STREAM, i)) for i in range(calls)]
+        combined = self.evaluator.combine(results).mean(axis=0)  # (H,)
         i = int(np.argmin(np.where(np.isfinite(combined), combined, np.inf)))
         return tables[i], float(combined[i])
 
