@@ -27,6 +27,9 @@
   <exec_depend>python3-shapely</exec_depend>
   <!-- The demo's MCAP bag (sepso_planner/demo/bag.py) uses the Python package mcap, which has no
        rosdep key: pip install mcap (requirements.txt pins it). -->
+  <!-- The evolver's Ray backend (sepso_planner/evolver/ray_backend.py, imported only when evolve runs on Ray)
+       uses Ray, which has no rosdep key: pip install ray (requirements.txt pins it). Optional: the
+       planner node and the local evolver never import it. -->
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>

@@ -7,6 +7,7 @@ test is checked too, and lazy imports inside functions count like top-level ones
 from __future__ import annotations
 
 import ast
+import subprocess
 import sys
 from pathlib import Path
 
@@ -114,3 +115,27 @@ def test_layer_check_sees_a_violation(tmp_path):
     fake.write_text("from sepso_sim import scenario\n\ndef f():\n    from ..nodes import spin\n")
     targets = {line.split(" imports ")[1].split(" (")[0] for line in violations(fake, "sepso_planner.engine.x")}
     assert {"sepso_planner.nodes.spin", "sepso_sim.scenario"} <= targets
+
+
+def test_only_the_ray_backend_imports_ray():
+    """Ray is a dependency of the evolver's Ray backend alone: the engine, the nodes and the local evolver never import it."""
+    backend = ROOT / "sepso_planner" / "evolver" / "ray_backend.py"
+    for path in sources():
+        if path != backend:
+            assert "ray" not in {n.split(".")[0] for n in imports_of(path)}, f"{path.relative_to(ROOT)} imports ray"
+    assert "ray" in imports_of(backend)
+
+
+def test_the_planner_node_and_a_local_evolve_run_load_no_ray(tmp_path):
+    """At run time too: the node module and a whole local evolver run leave ray out of sys.modules."""
+    code = (
+        "import sys\n"
+        "import sepso_planner.nodes.planner_node\n"
+        "from sepso_planner.evolver import cli\n"
+        "assert cli.main(['--problem', 'sphere', '--dims', '2', '--particles', '2', '--iterations', '2', '--evolutions', '1',"
+        " '--candidates-per-group', '1', '--no-compile', '--out', 'x.yaml', '--log-dir', 'log']) == 0\n"
+        "print(sorted(m for m in sys.modules if m == 'ray' or m.startswith('ray.')))\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "[]"

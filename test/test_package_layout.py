@@ -175,7 +175,7 @@ ROSDEP_KEYS = {
 }
 INSTALLED = ('sepso_planner', 'sepso_sim', 'sepso_msgs_json')
 # Runtime imports with no rosdep key: package.xml names them in a comment, requirements.txt pins them.
-PIP_ONLY = {'mcap'}
+PIP_ONLY = {'mcap', 'ray'}  # ray: the evolver's --backend ray only
 
 
 def _runtime_imports():
