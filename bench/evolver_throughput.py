@@ -11,12 +11,23 @@ evaluations and LFVs; the table gives lower-swarm evaluations per second
 for each, eager and compiled (``torch.compile``; start-up excluded), and the
 headline speed-up is the evolver's default (batched, compiled) over the
 authors' way (sequential, eager).
+
+``--backend ray --workers 1,2`` measures the evolver's backends instead: the
+same candidates cut into ``--chunks`` chunks (as ``evolve`` scores them),
+on the local backend with W torch threads and on a local Ray cluster of W
+workers of one thread each, in alternating rounds in one invocation so that
+a shared CPU weighs on both alike; the scores must agree exactly.  It also
+prints what a chunk costs to ship (bytes each way, the objective's bytes
+put once, the round trip of a task that does nothing with them) and, from
+those measurements, a model of the speed-up with more workers.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 import time
 from pathlib import Path
@@ -26,6 +37,10 @@ import torch
 
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.evolver import lower, problems
+from sepso_planner.evolver.backends import LocalBackend
+from sepso_planner.evolver.chunks import Evaluator, chunk_bounds
+from sepso_planner.evolver.objectives import LFVObjective
+from sepso_planner.evolver.streams import LOWER_STREAM, generator
 from sepso_planner.evolver.upper import search_box
 
 from benchlib.cli import apply_threads, checked_device
@@ -69,6 +84,87 @@ def measure(problem, tables, args) -> dict:
     return {"rates": rates, "eager_lfv_agree": bool(agree), "evaluations": evaluations}
 
 
+def alternating_rounds(local: Evaluator, on_ray: Evaluator, tables, rounds: int, seed: int) -> dict:
+    """Seconds of ``rounds`` evaluations on each, alternating, after two warm-up rounds; whether all scores agree."""
+    seconds, agree = {"local": 0.0, "ray": 0.0}, True
+    for r in range(-2, rounds):
+        entropy = (seed, r + 2, LOWER_STREAM)
+        (a, t_local), (b, t_ray) = timed(lambda: local.evaluate(tables, entropy)), timed(lambda: on_ray.evaluate(tables, entropy))
+        agree &= bool(np.array_equal(a.parts, b.parts))
+        if r >= 0:
+            seconds["local"] += t_local
+            seconds["ray"] += t_ray
+    return {"seconds": seconds, "agree": agree, "evaluations": rounds * a.evaluations}
+
+
+def ship_cost(objective, tables, chunks: int, calls: int = 20) -> dict:
+    """What one chunk's task moves (bytes each way), the objective's bytes (put once) and an empty task's round trip."""
+    import ray
+    from ray import cloudpickle
+
+    chunk, entropy = tables[slice(*chunk_bounds(len(tables), chunks)[0])], (0, 0, LOWER_STREAM, 0, 0)
+    scores = objective.evaluate(chunk, generator(*entropy))
+    receive = ray.remote(num_cpus=1)(lambda objective, tables, entropy, device, threads: None)
+    ref = ray.put(objective)
+    ray.get([receive.remote(ref, chunk, entropy, "cpu", 1) for _ in range(4)])  # workers up
+    t0 = time.perf_counter()
+    for _ in range(calls):
+        ray.get(receive.remote(ref, chunk, entropy, "cpu", 1))
+    return {
+        "chunk_candidates": len(chunk),
+        "task_bytes": len(cloudpickle.dumps((chunk, entropy, "cpu", 1))),
+        "result_bytes": len(cloudpickle.dumps(scores)),
+        "objective_bytes": len(cloudpickle.dumps(objective)),
+        "round_trip_ms": 1e3 * (time.perf_counter() - t0) / calls,
+    }
+
+
+def compare_backends(problem, tables, args) -> list[dict]:
+    """Per worker count W: evaluations/s of the local backend at W threads and of a local Ray cluster of W workers."""
+    from sepso_planner.evolver.ray_backend import RayBackend
+
+    objective = LFVObjective(problem, args.particles, args.iterations, args.repeats, not args.no_compile)
+    rows, before = [], torch.get_num_threads()
+    for w in args.worker_counts:
+        torch.set_num_threads(w)
+        local = Evaluator((objective,), (args.problem,), LocalBackend(), args.chunks)
+        with RayBackend(workers=w, threads=1) as backend:
+            run = alternating_rounds(local, Evaluator((objective,), (args.problem,), backend, args.chunks), tables,
+                                     args.rounds, args.seed)
+            ship = ship_cost(objective, tables, args.chunks)
+        rates = {k: run["evaluations"] / t for k, t in run["seconds"].items()}
+        rows.append({"workers": w, "local_threads": w, "evals_per_s_local": rates["local"],
+                     "evals_per_s_ray": rates["ray"], "ray_over_local": rates["ray"] / rates["local"],
+                     "scores_agree": run["agree"], "seconds": run["seconds"], **ship})
+        print(f"  {w} worker(s): local {run['seconds']['local']:.2f} s, ray {run['seconds']['ray']:.2f} s",
+              file=sys.stderr, flush=True)
+    torch.set_num_threads(before)
+    return rows
+
+
+def speedup_model(chunk_s: float, round_trip_s: float, chunks: int, workers=(1, 2, 4, 8, 16, 32)) -> dict:
+    """Modelled, not measured: an evaluation takes ceil(C / W) chunk times plus a round trip; speed-up over W = 1."""
+    one = chunks * chunk_s + round_trip_s
+    return {w: one / (math.ceil(chunks / w) * chunk_s + round_trip_s) for w in workers}
+
+
+def print_backends(rows: list[dict], args) -> None:
+    print(f"{'workers':>7}{'local evals/s':>15}{'ray evals/s':>13}{'ray/local':>11}{'same scores':>13}")
+    for r in rows:
+        print(f"{r['workers']:>7}{r['evals_per_s_local']:>15.4g}{r['evals_per_s_ray']:>13.4g}"
+              f"{r['ray_over_local']:>11.3f}{str(r['scores_agree']):>13}")
+    r = rows[0]
+    chunk_s = r["seconds"]["local"] / (args.rounds * args.chunks)  # one chunk at the first row's threads
+    print(f"a chunk ({r['chunk_candidates']} candidates) ships {r['task_bytes']} B of tables and seeds and returns "
+          f"{r['result_bytes']} B; its part's objective ({r['objective_bytes']} B) is put once; an empty task with "
+          f"them takes {r['round_trip_ms']:.2f} ms there and back, {100 * r['round_trip_ms'] / 1e3 / chunk_s:.2g} % "
+          f"of a chunk's {1e3 * chunk_s:.0f} ms at {r['local_threads']} thread(s)")
+    model = speedup_model(chunk_s, r["round_trip_ms"] / 1e3, args.chunks)
+    print(f"model (not measured), speed-up over 1 worker with {args.chunks} chunks per evaluation: "
+          + ", ".join(f"{w} workers {s:.2f}x" for w, s in model.items()))
+    print(f"niceness {os.nice(0)}, load average {os.getloadavg()[0]:.2f} at the end (the CPU may be shared)")
+
+
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--problem", choices=sorted(problems.FUNCTIONS), default="sphere")
@@ -81,8 +177,20 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--device", default="auto", help="cpu, cuda or auto (default auto)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=int, default=0, help="torch threads (default: torch's choice)")
+    p.add_argument("--backend", choices=("local", "ray"), default="local", help="local: batched against "
+                   "sequential (default); ray: the local backend against a local Ray cluster, chunk by chunk")
+    p.add_argument("--workers", default="1,2", help="--backend ray: worker counts to compare (default 1,2)")
+    p.add_argument("--chunks", type=int, default=8, help="--backend ray: chunks per evaluation (default 8)")
+    p.add_argument("--rounds", type=int, default=3, help="--backend ray: timed evaluations each (default 3)")
+    p.add_argument("--no-compile", action="store_true", help="--backend ray: run the lower swarms eagerly")
     p.add_argument("--json", metavar="PATH", help="also write the result as JSON")
     args = p.parse_args(argv)
+    try:
+        args.worker_counts = [int(w) for w in args.workers.split(",")]
+    except ValueError:
+        p.error(f"--workers: expected comma-separated integers, got {args.workers!r}")
+    if min(args.worker_counts + [args.chunks, args.rounds]) < 1:
+        p.error("--workers, --chunks and --rounds must be >= 1")
     if min(args.candidates, args.repeats, args.groups, args.particles, args.dims, args.iterations) < 1:
         p.error("sizes and --iterations must be >= 1")
     if args.threads < 0:
@@ -100,6 +208,12 @@ def main(argv=None) -> int:
     print(f"{args.problem} D={args.dims}: {args.candidates} candidates × {args.repeats} repeats × "
           f"{args.groups} groups × {args.particles} particles, {args.iterations} iterations, device {device}, "
           f"{torch.get_num_threads()} torch threads", flush=True)
+    if args.backend == "ray":
+        rows = compare_backends(problem, tables, args)
+        print_backends(rows, args)
+        if args.json:
+            Path(args.json).write_text(json.dumps({"backend_rows": rows, "chunks": args.chunks}, indent=2))
+        return 0
     m = measure(problem, tables, args)
     rates = m["rates"]
     for key, rate in rates.items():

@@ -28,6 +28,20 @@ def test_throughput_reports_both_ways_and_their_ratio(tmp_path, monkeypatch):
     assert result["speedup"] == pytest.approx(result["evals_per_s_batched"] / result["evals_per_s_sequential"])
 
 
+def test_throughput_on_ray_compares_each_worker_count_with_the_local_backend(tmp_path, capsys):
+    out = tmp_path / "backends.json"
+    code = evolver_throughput.main(["--backend", "ray", "--workers", "2", "--candidates", "4", "--particles", "3",
+                                    "--dims", "5", "--iterations", "3", "--chunks", "2", "--rounds", "1",
+                                    "--no-compile", "--device", "cpu", "--json", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "ray/local" in printed and "ships" in printed and "model (not measured)" in printed
+    (row,) = json.loads(out.read_text())["backend_rows"]
+    assert row["workers"] == 2 and row["scores_agree"] and row["chunk_candidates"] == 2
+    assert row["ray_over_local"] == pytest.approx(row["evals_per_s_ray"] / row["evals_per_s_local"])
+    assert row["task_bytes"] > 0 and row["round_trip_ms"] > 0
+
+
 def test_compare_prints_a_row_per_set(tmp_path, capsys):
     out = tmp_path / "compare.json"
     code = compare_hyperparams.main(["--sets", "paper_dtpso,paper_sepso_path", "--frames", "2", "--seeds", "5",
