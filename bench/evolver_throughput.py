@@ -85,16 +85,17 @@ def measure(problem, tables, args) -> dict:
 
 
 def alternating_rounds(local: Evaluator, on_ray: Evaluator, tables, rounds: int, seed: int) -> dict:
-    """Seconds of ``rounds`` evaluations on each, alternating, after two warm-up rounds; whether all scores agree."""
-    seconds, agree = {"local": 0.0, "ray": 0.0}, True
+    """Seconds of each of ``rounds`` evaluations on each, alternating, after two warm-up rounds; whether all
+    scores agree.  Rates come from the median round: on a shared CPU one round can stall far beyond the rest."""
+    seconds, agree = {"local": [], "ray": []}, True
     for r in range(-2, rounds):
         entropy = (seed, r + 2, LOWER_STREAM)
         (a, t_local), (b, t_ray) = timed(lambda: local.evaluate(tables, entropy)), timed(lambda: on_ray.evaluate(tables, entropy))
         agree &= bool(np.array_equal(a.parts, b.parts))
         if r >= 0:
-            seconds["local"] += t_local
-            seconds["ray"] += t_ray
-    return {"seconds": seconds, "agree": agree, "evaluations": rounds * a.evaluations}
+            seconds["local"].append(t_local)
+            seconds["ray"].append(t_ray)
+    return {"seconds": seconds, "agree": agree, "evaluations": a.evaluations}
 
 
 def ship_cost(objective, tables, chunks: int, calls: int = 20) -> dict:
@@ -132,12 +133,12 @@ def compare_backends(problem, tables, args) -> list[dict]:
             run = alternating_rounds(local, Evaluator((objective,), (args.problem,), backend, args.chunks), tables,
                                      args.rounds, args.seed)
             ship = ship_cost(objective, tables, args.chunks)
-        rates = {k: run["evaluations"] / t for k, t in run["seconds"].items()}
+        rates = {k: run["evaluations"] / float(np.median(t)) for k, t in run["seconds"].items()}
         rows.append({"workers": w, "local_threads": w, "evals_per_s_local": rates["local"],
                      "evals_per_s_ray": rates["ray"], "ray_over_local": rates["ray"] / rates["local"],
                      "scores_agree": run["agree"], "seconds": run["seconds"], **ship})
-        print(f"  {w} worker(s): local {run['seconds']['local']:.2f} s, ray {run['seconds']['ray']:.2f} s",
-              file=sys.stderr, flush=True)
+        print(f"  {w} worker(s), seconds per round: local {np.round(run['seconds']['local'], 3).tolist()}, "
+              f"ray {np.round(run['seconds']['ray'], 3).tolist()}", file=sys.stderr, flush=True)
     torch.set_num_threads(before)
     return rows
 
@@ -149,12 +150,13 @@ def speedup_model(chunk_s: float, round_trip_s: float, chunks: int, workers=(1, 
 
 
 def print_backends(rows: list[dict], args) -> None:
+    print(f"evaluations/s of the median of {args.rounds} rounds; local at W threads, ray at W workers x 1 thread")
     print(f"{'workers':>7}{'local evals/s':>15}{'ray evals/s':>13}{'ray/local':>11}{'same scores':>13}")
     for r in rows:
         print(f"{r['workers']:>7}{r['evals_per_s_local']:>15.4g}{r['evals_per_s_ray']:>13.4g}"
               f"{r['ray_over_local']:>11.3f}{str(r['scores_agree']):>13}")
     r = rows[0]
-    chunk_s = r["seconds"]["local"] / (args.rounds * args.chunks)  # one chunk at the first row's threads
+    chunk_s = float(np.median(r["seconds"]["local"])) / args.chunks  # one chunk at the first row's threads
     print(f"a chunk ({r['chunk_candidates']} candidates) ships {r['task_bytes']} B of tables and seeds and returns "
           f"{r['result_bytes']} B; its part's objective ({r['objective_bytes']} B) is put once; an empty task with "
           f"them takes {r['round_trip_ms']:.2f} ms there and back, {100 * r['round_trip_ms'] / 1e3 / chunk_s:.2g} % "
