@@ -16,7 +16,11 @@ from ros_graph import Graph, unique_domain_id
 FRAMES = 50
 OVERRIDES = {
     "sim": {"scenario": "paper", "lockstep": True, "rate_hz": 10.0, "time_scale": 10.0},  # 1 s per frame, as the paper
-    "planner": {"compile": False, "device": "cpu", "bounds": [0.05, 0.05, 3.60, 3.60]},
+    # Eager here (no compile wait), so an iteration takes 10-150 ms and the node's 15 ms budget and 0.1 s limit
+    # would stop most plans after an iteration or two: AT decides instead, as in the paper (with the budget, frame
+    # 38 of 50 found no free path in 50 iterations, once polish rounds went from 8 to 4).
+    "planner": {"compile": False, "device": "cpu", "bounds": [0.05, 0.05, 3.60, 3.60], "time_budget_s": 0.0,
+                "max_plan_time_s": 2.0},
 }
 
 
@@ -44,7 +48,7 @@ def run(tmp_path_factory):
 def test_every_frame_gets_a_path(run):
     frames, *_ = run
     assert len(frames) == FRAMES
-    assert [f.status["status"] for f in frames] == ["OK"] * FRAMES, [f.status for f in frames if f.status["status"] != "OK"]
+    assert [f.status["status"] for f in frames] == ["OK"] * FRAMES, repr([f.status for f in frames if f.status["status"] != "OK"])
     assert all(f.path is not None for f in frames)
 
 
