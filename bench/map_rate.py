@@ -99,6 +99,7 @@ def run_map(name: str, args) -> dict:
             "replan_ms_mean": float(r.mean()) if r.size else float("nan"),
             "replan_ms_p99": float(np.percentile(r, 99)) if r.size else float("nan"),
             "replans_per_s": float(1e3 / r.mean()) if r.size else float("nan"),
+            "all_ms_p99": float(np.percentile(np.concatenate([f, r]), 99)),  # first plans and replans together
             "free": free, "touching_shapely": touching,
             "length_over_straight_mean": float(np.mean(ratio)) if ratio else float("nan"),
             "length_over_straight_max": float(np.max(ratio)) if ratio else float("nan"),
@@ -115,11 +116,11 @@ def optimum_columns(ratios: list[float]) -> dict:
 
 def format_table(rows: list[dict]) -> str:
     head = (f"{'map':<10}{'cells':>9}{'intake ms':>10}{'first ms':>9}{'p95':>7}{'replan ms':>10}{'p99':>7}"
-            f"{'plans/s':>8}{'free':>9}{'touching':>9}{'len/line':>9}{'len/opt':>8}{'max':>6}")
+            f"{'all p99':>8}{'plans/s':>8}{'free':>9}{'touching':>9}{'len/line':>9}{'len/opt':>8}{'max':>6}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(f"{r['map']:<10}{r['cells']:>9}{r['intake_ms']:>10.0f}{r['first_ms_mean']:>9.1f}{r['first_ms_p95']:>7.1f}"
-                     f"{r['replan_ms_mean']:>10.1f}{r['replan_ms_p99']:>7.1f}{r['replans_per_s']:>8.1f}"
+                     f"{r['replan_ms_mean']:>10.1f}{r['replan_ms_p99']:>7.1f}{r['all_ms_p99']:>8.1f}{r['replans_per_s']:>8.1f}"
                      f"{r['free']:>5}/{r['plans']:<3}{r['touching_shapely']:>9}{r['length_over_straight_mean']:>9.3f}"
                      f"{r['length_over_optimum_mean']:>8.3f}{r['length_over_optimum_max']:>6.2f}")
     return "\n".join(lines)
