@@ -233,12 +233,12 @@ class Planner:
         marks.append(("check", time.perf_counter()))
         if rejection is not None:
             return PlanResult(rejection[0], message=rejection[1], elapsed_s=marks[-1][1] - t0, stages=_stages(marks))
-        beside = self._route_prior(scene, problem, start, goal) if scene.grid is not None and self.config.use_pi else None
+        routed = scene.grid is not None and self.config.use_pi and self._route_prior(scene, problem, start, goal)
         self._prior_goal = goal
         marks.append(("route", time.perf_counter()))
         setup = self._setup_for(scene)
         lower, upper, params = setup.lower, setup.upper, setup.params
-        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, beside))
+        state = swarm.init_state(*self._initial_swarm(start, goal, lower, upper, params, routed))
         best = FreeBest(state.x[:, 0, 0].clone(), torch.tensor(math.inf, dtype=self.dtype, device=self.device))
         cfg = self.config
         deadline = t0 + cfg.time_budget_s if cfg.time_budget_s > 0 else math.inf
@@ -287,27 +287,27 @@ class Planner:
             return PlanStatus.GOAL_IN_COLLISION, f"goal {goal.tolist()} is inside or too close to an obstacle"
         return None
 
-    def _route_prior(self, scene: Scene, problem: PathTensors, start: np.ndarray, goal: np.ndarray) -> np.ndarray | None:
-        """On a map, make a grid route PI's prior when it is due; returns the straight line ``(W, 2)`` to seed beside it.
+    def _route_prior(self, scene: Scene, problem: PathTensors, start: np.ndarray, goal: np.ndarray) -> bool:
+        """On a map, make a grid route PI's prior when one is due; whether it did.
 
         A fresh route (first plan, a goal jump, the last path blocked) keeps
-        off the movers as they are now: a track would shut a corridor that
-        a mover walks along, where the swarm can dodge it.  A route for a last path that would
-        meet a mover keeps off their tracks over the horizon
+        off the movers as they are now: a track would shut a corridor that a
+        mover walks along, where the swarm can dodge it.  A route for a last
+        path that would meet a mover keeps off their tracks over the horizon
         (:func:`grid_route.swept`); if none is open, the last path stays.
         """
         reason = self._route_reason(problem, start, goal, scene.robot_radius)
         if reason is None:
-            return None
+            return False
         circles = scene.bounding_circles()  # (M, 5)
         cfg = self.config
         fresh = reason == "fresh"
         keep_off = circles[:, :3] if fresh else swept(circles, cfg.prediction_horizon_s, start, cfg.robot_speed)
         prior = route(scene.grid, start, goal, scene.robot_radius, cfg.waypoints, keep_off)
         if prior is None and not fresh:
-            return None
+            return False
         self._prior = prior
-        return self._straight(start, goal)  # a route is a detour by construction: the straight line competes
+        return True
 
     def _route_reason(self, problem: PathTensors, start: np.ndarray, goal: np.ndarray, radius: float) -> str | None:
         """``"fresh"``, ``"movers"`` or None: why PI should start from a grid route this frame.
@@ -341,20 +341,19 @@ class Planner:
     def _uniform(self, *shape) -> torch.Tensor:
         return torch.rand(shape, generator=self._generator, device=self.device, dtype=self.dtype)
 
-    def _straight(self, start: np.ndarray, goal: np.ndarray) -> np.ndarray:
-        """The ``W`` waypoints ``(W, 2)`` evenly along the straight line from ``start`` to ``goal``."""
-        frac = np.arange(1, self.config.waypoints + 1)[:, None] / (self.config.waypoints + 1)
-        return start + frac * (goal - start)
-
     def _prior_vector(self, start: np.ndarray, goal: np.ndarray, straight: bool = False) -> np.ndarray | None:
         """The PI centre ``(D,)``: the previous best path, else (or if ``straight``) the straight line."""
         if not (self.config.use_pi or straight):
             return None
-        prior = self._straight(start, goal) if straight or self._prior is None else self._prior  # (W, 2)
+        w = self.config.waypoints
+        prior = None if straight else self._prior
+        if prior is None:
+            frac = np.arange(1, w + 1)[:, None] / (w + 1)
+            prior = start + frac * (goal - start)  # (W, 2)
         return np.concatenate([prior[:, 0], prior[:, 1]])
 
-    def _initial_swarm(self, start, goal, lower, upper, params, beside: np.ndarray | None = None):
-        """Uniform positions, a fraction γ of each group seeded around the PI centre, and ``beside`` ``(W, 2)`` too."""
+    def _initial_swarm(self, start, goal, lower, upper, params, routed: bool = False):
+        """Uniform positions, a fraction γ of each group seeded around the PI centre (a fresh grid route if ``routed``)."""
         cfg = self.config
         d, g, n = cfg.dims, cfg.groups, cfg.particles
         span = (upper - lower)[:, None, None]  # (D, 1, 1)
@@ -369,9 +368,9 @@ class Planner:
             x = torch.cat([around, x[:, :, seeded:]], dim=2)
             x = torch.maximum(torch.minimum(x, upper[:, None, None]), lower[:, None, None])
             x[:, 0, 0] = c[:, 0, 0].clamp(lower, upper)  # the prior path itself competes too
-            if beside is not None and g > 1:
-                other = np.concatenate([beside[:, 0], beside[:, 1]])  # (D,)
-                x[:, 1, 0] = torch.as_tensor(other, dtype=self.dtype, device=self.device).clamp(lower, upper)
+            if routed and g > 1:  # and beside a grid route (a detour by construction), the straight line
+                line = self._prior_vector(start, goal, straight=True)
+                x[:, 1, 0] = torch.as_tensor(line, dtype=self.dtype, device=self.device).clamp(lower, upper)
         return x, v
 
     def _setup_for(self, scene: Scene) -> "SearchSetup":
@@ -417,17 +416,15 @@ class Planner:
             stepped = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
             if device_at is None:
                 state, best = stepped
+                tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
+                history.append(tbest_f)
+                if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
+                    return state, best, k + 1, StopReason.AUTO_TRUNCATION
             else:  # past the stop, the iterations run on but are not kept
                 state, best = unless(device_at.stopped, state, stepped[0]), unless(device_at.stopped, best, stepped[1])
                 device_at.update(state.tbest_f, best.f)
                 if (k + 1) % every and k + 1 < budget:
                     continue
-            if device_at is None:
-                tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
-                history.append(tbest_f)
-                if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
-                    return state, best, k + 1, StopReason.AUTO_TRUNCATION
-            else:
                 read = torch.stack([best.f.double(), device_at.stopped.double(), device_at.stop_iteration.double()])
                 free_f, stopped, stop_iteration = read.tolist()
                 if stopped:
