@@ -35,12 +35,12 @@ import numpy as np
 import torch
 
 from sepso_planner.engine import hyperparams
-from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.config import MAP_WAYPOINTS, PlannerConfig
 from sepso_planner.engine.planner import Planner
 from sepso_sim import scenario as scenario_io
 
 from benchlib.cli import add_run_args, apply_threads, write_json
-from benchlib.map_engine import MAP_WAYPOINTS, NODE_RADIUS, node_engine, warmed
+from benchlib.map_engine import NODE_RADIUS, node_engine, warmed
 from benchlib.map_reference import MapReference
 from sepso_sim.frames import stepped_frames
 from benchlib.sampling_peer import SamplingPeer

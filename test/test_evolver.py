@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from sepso_planner.engine import hyperparams, swarm
-from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.config import MAP_WAYPOINTS, ROBOT_RADIUS_M, PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.planner import Planner
 from sepso_sim.frames import stepped_frames
@@ -138,17 +138,45 @@ def three_frames(small_path_config):
     return tuple(problems.scenario_frames("paper", 3, small_path_config, "cpu"))
 
 
-def test_one_member_episode_plans_like_the_planner(small_path_config, three_frames):
+@pytest.mark.parametrize("name, waypoints, radius, step", [("paper", 8, 0.0, 1), ("warehouse", MAP_WAYPOINTS, ROBOT_RADIUS_M, 10)])
+def test_one_member_episode_plans_like_the_planner(small_path_config, name, waypoints, radius, step):
+    """On a map too: the episode's first frame starts from the planner's grid route (the straight line
+    alone finds no free path through the warehouse in 20 iterations)."""
     from sepso_planner.evolver import episode
 
-    results = episode.run_episode(list(three_frames), PAPER_PATH[None], 1, small_path_config,
-                                  torch.Generator().manual_seed(small_path_config.seed))
-    planner = Planner(small_path_config, HyperParams(PAPER_PATH))
-    for (scene, start, goal), mine in zip(stepped_frames(scenario_io.load("paper"), 3), results):
+    config = small_path_config.with_changes(waypoints=waypoints)
+    frames = problems.scenario_frames(name, 3, config, "cpu", step=step, robot_radius=radius)
+    results = episode.run_episode(frames, PAPER_PATH[None], 1, config, torch.Generator().manual_seed(config.seed))
+    planner = Planner(config, HyperParams(PAPER_PATH))
+    for (scene, start, goal), mine in zip(stepped_frames(scenario_io.load(name), 3, radius, step=step), results):
         theirs = planner.plan(scene, start, goal)
         assert mine.iterations[0] == theirs.iterations
-        assert bool(mine.free[0]) == theirs.collision_free
+        assert bool(mine.free[0]) and theirs.collision_free
         assert mine.length[0] == pytest.approx(theirs.length, abs=1e-4)
+
+
+def test_a_map_episode_routes_the_members_whose_last_answer_is_blocked_or_whose_goal_jumped(small_path_config):
+    from sepso_planner.evolver import episode
+
+    config = small_path_config.with_changes(waypoints=MAP_WAYPOINTS)
+    frame = problems.scenario_frames("warehouse", 1, config, "cpu", robot_radius=ROBOT_RADIUS_M)[0]
+    fresh = torch.as_tensor(frame.fresh_prior.T.reshape(-1), dtype=torch.float32)  # (D,) the frame's route
+    straight = episode.straight_prior(frame, MAP_WAYPOINTS, 1)[:, 0]  # through the racks
+    prior = torch.stack([fresh, straight], dim=1)  # (D, 2): member 0 free, member 1 blocked
+    centre, routed = episode.pi_prior(frame, prior, frame.tensors.goal, config, 2)
+    assert routed.tolist() == [False, True]
+    torch.testing.assert_close(centre, torch.stack([fresh, fresh], dim=1))
+    _, routed = episode.pi_prior(frame, prior, frame.tensors.goal + 1.0, config, 2)  # the goal jumped 1.4 m
+    assert routed.tolist() == [True, True]
+    centre, routed = episode.pi_prior(frame, None, None, config, 2)  # the first frame
+    assert routed.tolist() == [True, True] and torch.equal(centre, torch.stack([fresh, fresh], dim=1))
+    batch = lower.Batch(1, 2, config.groups, config.particles)
+    params = lower.member_params(PAPER_PATH[None], 2, frame.lower, frame.upper)
+    x, _ = episode.initial_swarm(torch.Generator().manual_seed(0), batch, params, frame, prior,
+                                 config, torch.tensor([False, True]))
+    g = config.groups
+    torch.testing.assert_close(x[:, g + 1, 0], straight)  # the routed member keeps the straight line beside
+    assert not torch.equal(x[:, 1, 0], straight)
 
 
 def test_episode_scores_are_finite_and_punish_a_set_that_never_finds_a_free_path(small_path_config, three_frames):

@@ -7,7 +7,7 @@ import pytest
 import torch
 
 from sepso_planner.engine import hyperparams
-from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.config import MAP_WAYPOINTS, ROBOT_RADIUS_M, PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.planner import Planner
 from sepso_planner.evolver import cli, holdout, problems, scenarios
@@ -65,6 +65,21 @@ def test_specs_take_their_own_keys_and_the_commands_defaults():
             scenarios.parse_spec(bad, defaults)
     with pytest.raises(ValueError, match="named twice"):
         scenarios.parse_specs(["paper", "paper"], defaults)
+
+
+def test_a_map_part_is_planned_as_the_node_plans_a_map_unless_its_spec_says_otherwise():
+    defaults = {"frames": 20, "frame_step": 1, "repeats": 1, "frame": 0}
+    base = PlannerConfig(device="cpu")
+    paper, depot, narrow = scenarios.parse_specs(["paper", "depot", "depot:waypoints=24:radius=0.2"], defaults)
+    assert paper.planned_as(base, on_map=False) == (base, 0.0)
+    config, radius = depot.planned_as(base, on_map=True)
+    assert (config.waypoints, radius) == (MAP_WAYPOINTS, ROBOT_RADIUS_M)
+    config, radius = narrow.planned_as(base, on_map=True)
+    assert (config.waypoints, radius) == (24, 0.2)
+    assert narrow.settings("episode")["waypoints"] == 24 and narrow.settings("episode")["radius"] == 0.2
+    for bad, message in (("depot:radius=-1", ">= 0.0"), ("depot:radius=inf", "finite"), ("depot:waypoints=0.5", "integer")):
+        with pytest.raises(ValueError, match=message):
+            scenarios.parse_spec(bad, defaults)
 
 
 TINY_PATH = ["--particles", "6", "--candidates-per-group", "1", "--evolutions", "2", "--no-compile",

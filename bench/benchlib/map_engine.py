@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+from sepso_planner.engine.config import MAP_WAYPOINTS  # chosen on the shipped map scenarios' own start and goal
 from sepso_planner.engine.grid_map import GridMap, cell_capacity_for
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import Scene
 from sepso_planner.nodes import planner_params as pp
 from sepso_planner.nodes.planner_node import free_grid
 
-MAP_WAYPOINTS = 16  # chosen on the shipped map scenarios' own start and goal
 NODE_RADIUS = pp.defaults()["robot_radius"]  # 0.08 m
 
 

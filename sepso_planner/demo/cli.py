@@ -17,6 +17,7 @@ import time
 from dataclasses import asdict
 from pathlib import Path
 
+from sepso_planner.engine.config import MAP_WAYPOINTS
 from sepso_planner.engine.grid_map import cell_capacity_for
 from sepso_planner.engine.scene import edge_capacity_for
 from sepso_sim import scenario as scenario_io
@@ -25,7 +26,6 @@ from . import processes
 from .shapely_check import occupied_cells
 
 DEFAULT_RATE_HZ = 10.0
-MAP_WAYPOINTS = 16  # a path through a building bends more often than one across the paper's 3.66 m
 
 
 def parse_args(argv=None) -> argparse.Namespace:

@@ -16,6 +16,8 @@ from dataclasses import asdict, dataclass, replace
 import torch
 
 DEVICES = ("auto", "cpu", "cuda")
+MAP_WAYPOINTS = 16  # W on a map: a path through a building bends more often than one across the paper's 3.66 m
+ROBOT_RADIUS_M = 0.08  # the node's default clearance: a 5 cm robot with a 3 cm margin
 
 
 @dataclass(frozen=True)

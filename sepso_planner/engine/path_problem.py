@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numpy as np
 import torch
 
 from .geometry import Edges, contact_count_lanes, path_length_lanes, predicted_contact_count_lanes
@@ -40,6 +41,13 @@ class PathTensors(NamedTuple):
     goal: torch.Tensor  # (2,)
     edges: Edges  # E rows
     prediction: Prediction | None = None
+
+
+def straight_waypoints(start, goal, waypoints: int) -> np.ndarray:
+    """``waypoints`` evenly spaced points ``(W, 2)`` strictly between ``start`` and ``goal``: PI's first prior."""
+    start, goal = np.asarray(start, dtype=np.float64), np.asarray(goal, dtype=np.float64)
+    frac = np.arange(1, waypoints + 1)[:, None] / (waypoints + 1)
+    return start + frac * (goal - start)
 
 
 def path_lanes(x: torch.Tensor, problem: PathTensors) -> tuple[torch.Tensor, torch.Tensor]:

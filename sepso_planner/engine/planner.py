@@ -35,7 +35,7 @@ from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
 from .grid_route import route, swept
 from .hyperparams import HyperParams
-from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty
+from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty, straight_waypoints
 from .scene import Scene, edge_capacity_for
 from .refine import polish
 from .status import PlanResult, PlanStatus, StopReason
@@ -348,8 +348,7 @@ class Planner:
         w = self.config.waypoints
         prior = None if straight else self._prior
         if prior is None:
-            frac = np.arange(1, w + 1)[:, None] / (w + 1)
-            prior = start + frac * (goal - start)  # (W, 2)
+            prior = straight_waypoints(start, goal, w)  # (W, 2)
         return np.concatenate([prior[:, 0], prior[:, 1]])
 
     def _initial_swarm(self, start, goal, lower, upper, params, routed: bool = False):

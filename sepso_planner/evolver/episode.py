@@ -4,7 +4,12 @@ Each member ``b = h·K + k`` (candidate table h, repeat k) plans every frame
 the way :class:`sepso_planner.engine.planner.Planner` does with PI and AT on: a
 fraction γ of each group seeded around the member's previous answer (the
 straight line on the first frame), the prior itself as particle 0 of group
-0, the engine's DTPSO iteration with the best collision-free particle kept,
+0; on a map, a fresh grid route instead where the planner makes one (the
+first frame, a goal that jumped, a previous answer that this frame blocks),
+with the straight line beside it as particle 0 of group 1 (the planner's
+second reason for a route, a path that the prediction term says will meet
+a mover, does not arise: the evolver plans without prediction); the
+engine's DTPSO iteration with the best collision-free particle kept,
 and AT stopping the member once its team best varied by less than δ over
 the last TW iterations and the best path is free.  All members step
 together as one tensor (the layout of :mod:`.lower`); a member that has
@@ -35,6 +40,8 @@ import torch
 from sepso_planner.engine import swarm
 from sepso_planner.engine.compiling import compile_static
 from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.geometry import contact_count
+from sepso_planner.engine.planner import GOAL_JUMP_M
 from sepso_planner.engine.refine import polish
 
 from . import lower
@@ -82,8 +89,12 @@ def straight_prior(problem: PathProblem, waypoints: int, members: int) -> torch.
     return torch.cat([line[:, 0], line[:, 1]])[:, None].expand(-1, members)
 
 
-def initial_swarm(gen, batch: Batch, params, problem: PathProblem, prior, config: PlannerConfig):
-    """The planner's initial swarm for every member: uniform, γ of each group around ``prior`` ``(D, B)``."""
+def initial_swarm(gen, batch: Batch, params, problem: PathProblem, prior, config: PlannerConfig, routed=None):
+    """The planner's initial swarm for every member: uniform, γ of each group around ``prior`` ``(D, B)``.
+
+    Members marked in ``routed`` ``(B,)`` start from a grid route and get the
+    straight line as particle 0 of group 1, as the planner's do.
+    """
     lo, hi = problem.lower, problem.upper
     x, v = lower.initial_swarm(gen, batch, params, lo, hi)  # (D, B·G, N)
     seeded = int(round(config.gamma * batch.particles))
@@ -96,7 +107,25 @@ def initial_swarm(gen, batch: Batch, params, problem: PathProblem, prior, config
     x = torch.cat([centre + half * (2 * u - 1), x[:, :, seeded:]], dim=2)
     x = torch.maximum(torch.minimum(x, hi[:, None, None]), lo[:, None, None])
     x[:, ::g, 0] = torch.maximum(torch.minimum(prior, hi[:, None]), lo[:, None])  # the prior competes too
+    if routed is not None and g > 1:
+        line = straight_prior(problem, config.waypoints, batch.members)  # (D, B)
+        x[:, 1::g, 0] = torch.where(routed, torch.maximum(torch.minimum(line, hi[:, None]), lo[:, None]), x[:, 1::g, 0])
     return x, v
+
+
+def pi_prior(problem: PathProblem, prior, goal_before, config: PlannerConfig, members: int):
+    """PI's centre ``(D, B)`` for this frame from each member's last answer ``prior`` (None on the first
+    frame), and which members start from a fresh grid route ``(B,)`` (None off a map), as the planner decides."""
+    if problem.fresh_prior is None:
+        return (straight_prior(problem, config.waypoints, members) if prior is None else prior), None
+    t = problem.tensors
+    fresh = torch.as_tensor(problem.fresh_prior.T.reshape(-1), dtype=t.start.dtype, device=t.start.device)  # (D,)
+    if prior is None or torch.linalg.vector_norm(t.goal - goal_before) > GOAL_JUMP_M:
+        routed = torch.ones(members, dtype=torch.bool, device=fresh.device)
+    else:
+        routed = contact_count(_full_paths(prior.T, problem), t.edges, problem.radius) > 0  # (B,) blocked now
+    prior = fresh[:, None].expand(-1, members) if prior is None else prior
+    return torch.where(routed, fresh[:, None], prior), routed
 
 
 class _Truncation:
@@ -119,10 +148,11 @@ class _Truncation:
 
 
 def plan_frame(problem: PathProblem, params, batch: Batch, prior, config: PlannerConfig,
-               gen: torch.Generator, compile: bool = False) -> FrameResult:
-    """Plan one frame for every member from its ``prior`` ``(D, B)`` (``None``: no PI)."""
+               gen: torch.Generator, compile: bool = False, routed=None) -> FrameResult:
+    """Plan one frame for every member from its ``prior`` ``(D, B)`` (``None``: no PI; ``routed``: see
+    :func:`initial_swarm`)."""
     b, g, budget = batch.members, batch.groups, config.iteration_budget
-    state = lower.init_members(*initial_swarm(gen, batch, params, problem, prior, config), b)
+    state = lower.init_members(*initial_swarm(gen, batch, params, problem, prior, config, routed), b)
     free_x = state.x[:, ::g, 0].clone()  # (D, B) placeholders until a free particle is seen
     free_f = torch.full((b,), math.inf, dtype=state.x.dtype, device=state.x.device)  # (B,)
     kept = (free_x, free_f, state.gbest_x)  # what each member had when AT stopped it
@@ -183,11 +213,14 @@ def run_episode(frames: list[PathProblem], tables: np.ndarray, repeats: int, con
     tables = np.asarray(tables, dtype=np.float64)
     batch = Batch(tables.shape[0], repeats, tables.shape[1], config.particles)
     params = lower.member_params(tables, repeats, frames[0].lower, frames[0].upper)
-    prior = straight_prior(frames[0], config.waypoints, batch.members) if config.use_pi else None
-    results = []
+    prior, goal_before, results = None, None, []
     for problem in frames:
-        result = plan_frame(problem, params, batch, prior, config, gen, compile)
+        routed = None
+        if config.use_pi:
+            prior, routed = pi_prior(problem, prior, goal_before, config, batch.members)
+        result = plan_frame(problem, params, batch, prior, config, gen, compile, routed)
         results.append(result)
+        goal_before = problem.tensors.goal
         if config.use_pi:
             inner = result.waypoints[:, 1:-1]  # (B, W, 2)
             prior = torch.as_tensor(np.concatenate([inner[:, :, 0], inner[:, :, 1]], axis=1).T,

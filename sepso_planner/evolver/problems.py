@@ -15,10 +15,12 @@ import math
 from dataclasses import dataclass
 from typing import Callable
 
+import numpy as np
 import torch
 
 from sepso_planner.engine import path_problem
 from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.grid_route import route
 from sepso_planner.engine.path_problem import PathTensors
 from sepso_planner.engine.scene import Scene, edge_capacity_for
 from sepso_sim import scenario as scenario_io
@@ -103,6 +105,7 @@ class PathProblem:
     alpha: float
     beta: float
     radius: float
+    fresh_prior: np.ndarray | None = None  # (W, 2) on a map: where a fresh plan's PI starts (the planner's)
 
     def evaluate_contacts(self, x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Fitness and contact count, both ``(G, N)``, of positions ``(D, G, N)``."""
@@ -115,19 +118,33 @@ class PathProblem:
 
 def path_problem_for(scene: Scene, start, goal, config: PlannerConfig, capacity: int, device,
                      dtype=torch.float32) -> PathProblem:
-    """The path problem the planner solves for one frame (same search box, penalty and edge padding)."""
-    st = scene.to_tensors(capacity, device, dtype)
+    """The path problem the planner solves for one frame (same search box, penalty, edge padding and map).
+
+    On a map (with PI) it also carries the prior of a fresh plan there: the
+    grid route around the walls and the movers as they are now, or the
+    straight line where the grid has none, as :class:`Planner` starts one.
+    """
+    st = scene.to_tensors(capacity, device, dtype, grid_samples=config.grid_samples, grid_capacity=config.grid_capacity)
     as_t = lambda p: torch.as_tensor(p, dtype=dtype, device=device)  # noqa: E731
     tensors = PathTensors(as_t(start), as_t(goal), st.edges)
     w, b = config.waypoints, scene.bounds
     lower = as_t([b.xmin] * w + [b.ymin] * w)
     upper = as_t([b.xmax] * w + [b.ymax] * w)
-    return PathProblem(tensors, lower, upper, config.alpha, config.beta, scene.robot_radius)
+    fresh = None
+    if scene.grid is not None and config.use_pi:
+        fresh = route(scene.grid, start, goal, scene.robot_radius, w, scene.bounding_circles()[:, :3])
+        fresh = path_problem.straight_waypoints(start, goal, w) if fresh is None else fresh
+    return PathProblem(tensors, lower, upper, config.alpha, config.beta, scene.robot_radius, fresh)
 
 
-def scenario_frames(name: str, count: int, config: PlannerConfig, device, dtype=torch.float32,
-                    step: int = 1) -> list[PathProblem]:
-    """Frames 0, step, 2·step, ... (``count`` of them) of scenario ``name`` as path problems with one edge capacity."""
-    frames = stepped_frames(scenario_io.load(name), count, step=step)
+def scenario_frames(scenario, count: int, config: PlannerConfig, device, dtype=torch.float32,
+                    step: int = 1, robot_radius: float = 0.0) -> list[PathProblem]:
+    """Frames 0, step, 2·step, ... (``count`` of them) of ``scenario`` (a name, a path or a loaded one) as
+    path problems with one edge capacity.
+
+    Obstacles (and the map's walls) are grown by ``robot_radius``.
+    """
+    scenario = scenario if isinstance(scenario, scenario_io.Scenario) else scenario_io.load(scenario)
+    frames = stepped_frames(scenario, count, robot_radius, step=step)
     capacity = config.edge_capacity or edge_capacity_for(max(scene.num_edges for scene, _, _ in frames))
     return [path_problem_for(scene, s, g, config, capacity, device, dtype) for scene, s, g in frames]

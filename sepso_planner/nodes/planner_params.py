@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 
 from sepso_planner.engine import hyperparams
-from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine.config import ROBOT_RADIUS_M, PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.scene import Bounds
 
@@ -36,7 +36,7 @@ PARAMS = (
     ParamSpec("max_plan_time_s", 0.1, "Without a collision-free path after this long a plan gives up and answers NO_COLLISION_FREE_PATH, so a hard frame cannot stall the node (0: off)", (0.0, 3600.0)),
     ParamSpec("alpha", 0.30, "Penalty weight of a crossing, metres (fitness = length + alpha·Q^beta)", (0.0, 1e6)),
     ParamSpec("beta", 4.0, "Penalty exponent", (0.0, 16.0)),
-    ParamSpec("robot_radius", 0.08, "Clearance: obstacles are inflated by this radius, metres (0.08: a 5 cm robot with a 3 cm margin)", (0.0, 100.0)),
+    ParamSpec("robot_radius", ROBOT_RADIUS_M, "Clearance: obstacles are inflated by this radius, metres (0.08: a 5 cm robot with a 3 cm margin)", (0.0, 100.0)),
     ParamSpec("use_pi", True, "Priori initialisation from the previous frame's path"),
     ParamSpec("use_at", True, "Auto truncation"),
     ParamSpec("shortcut", True, "Polish the answer (shortcut, then corner tightening); off: the paper's raw output"),
