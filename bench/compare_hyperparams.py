@@ -2,8 +2,10 @@
 """Hyper-parameter sets compared on held-out seeds of a dynamic scenario.
 
 Plans the first N frames of a scenario (the paper's by default) with the
-default planner (PI, AT and shortcut on) once per seed and per set, and
-prints per set the mean path length, its spread over the seeds, the
+default planner (PI, AT and shortcut on) once per seed and per set, planned
+as the evolver plans it (a map scenario with 16 waypoints and the node's
+robot radius unless ``--scenario`` says ``NAME:waypoints=W:radius=R``), and
+prints per set the mean length of the collision-free paths, its spread over the seeds, the
 iterations and milliseconds per frame and the frames without a
 collision-free path.  The planner's seeds are its own random streams, which
 the evolver never draws from, so every seed here is held out from evolution.
@@ -20,6 +22,7 @@ import numpy as np
 from sepso_planner.engine import hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine.planner import Planner
+from sepso_planner.evolver.scenarios import parse_spec
 from sepso_sim import scenario as scenario_io
 
 from benchlib.cli import add_run_args, apply_threads, write_json
@@ -38,8 +41,9 @@ def run_seed(hyper, config: PlannerConfig, frames) -> dict:
     planner = Planner(config, hyper)
     planner.warmup(frames[0][0])
     results = [planner.plan(scene, start, goal) for scene, start, goal in frames]
+    free = [r.length for r in results if r.collision_free]
     return {
-        "length": float(np.mean([r.length for r in results])),
+        "length": float(np.mean(free)) if free else float("nan"),  # collision-free paths only
         "iterations": float(np.mean([r.iterations for r in results])),
         "ms": 1e3 * float(np.mean([r.elapsed_s for r in results])),
         "not_free": int(sum(not r.collision_free for r in results)),
@@ -83,7 +87,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--sets", default=",".join(DEFAULT_SETS), help="comma-separated shipped names or YAML paths")
     p.add_argument("--seeds", default="1000,1001,1002", help="planner seeds (default 1000,1001,1002)")
     p.add_argument("--frames", type=int, default=100, help="frames per seed (default 100)")
-    p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
+    p.add_argument("--scenario", default="paper", help="scenario name or YAML path, [:waypoints=W][:radius=R] "
+                   "(default paper; a map: 16 waypoints and 0.08 m unless named)")
     add_run_args(p)
     args = p.parse_args(argv)
     try:
@@ -99,13 +104,17 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     apply_threads(args)
     try:
-        base = PlannerConfig(device=args.device, compile=not args.no_compile)
-        frames = stepped_frames(scenario_io.load(args.scenario), args.frames)
+        spec = parse_spec(args.scenario, {"frames": args.frames, "frame_step": 1, "repeats": 1, "frame": 0})
+        scenario = scenario_io.load(spec.name)
+        base, radius = spec.planned_as(PlannerConfig(device=args.device, compile=not args.no_compile),
+                                       scenario.grid is not None)
+        frames = stepped_frames(scenario, args.frames, radius)
         rows = compare(args.sets.split(","), args.seed_list, frames, base)
     except (ValueError, FileNotFoundError) as exc:
         print(f"compare_hyperparams: {exc}", file=sys.stderr)
         return 2
-    print(f"scenario {args.scenario}, {args.frames} frames, seeds {args.seeds}, device {base.torch_device()}")
+    print(f"scenario {args.scenario} ({base.waypoints} waypoints, robot radius {radius} m), {args.frames} frames, "
+          f"seeds {args.seeds}, device {base.torch_device()}")
     print(format_table(rows))
     write_json(rows, args.json)
     return 0

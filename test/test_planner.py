@@ -198,6 +198,26 @@ def test_the_nearest_free_point_within_a_tolerance_replaces_a_blocked_goal():
     assert 0.4 < math.dist(found, (2.0, 2.0)) <= 0.6 and not p.blocked(scene, [found])[0]
 
 
+def test_warmup_runs_the_iteration_even_where_its_usual_start_and_goal_are_blocked():
+    """Else the first real plan compiles the iteration: 0.6-0.8 s on the paper's frame 0."""
+    calls = []
+
+    def counting(*args):
+        calls.append(1)
+        return planner_module.tensor_iteration(*args)
+
+    covers = Obstacle("covers", ((0.5, 0.5), (3.5, 0.5), (3.5, 1.5), (0.5, 1.5)))  # (1, 1) is inside
+    opposite = Obstacle("opposite", ((2.5, 2.5), (3.5, 2.5), (3.5, 3.5), (2.5, 3.5)))  # and so is (3, 3)
+    scene = Scene((covers, opposite), BOUNDS)
+    p = Planner(SMALL, paper_hyper(), iteration=counting)
+    start, goal = p.warmup_pair(scene)
+    assert not p.blocked(scene, [start, goal]).any() and math.dist(start, goal) > 2.0
+    p.warmup(scene)
+    assert calls, "the warm-up plan was refused before its first iteration"
+    cold = Planner(SMALL, paper_hyper())  # the warm-up leaves the random stream where it was
+    assert p.plan(scene, start, goal).length == cold.plan(scene, start, goal).length
+
+
 def test_hyper_parameters_with_the_wrong_group_count_are_refused():
     with pytest.raises(ValueError, match="8 groups but the planner is configured for 4"):
         Planner(SMALL.with_changes(groups=4), paper_hyper())

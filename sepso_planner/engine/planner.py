@@ -203,18 +203,39 @@ class Planner:
             self._generator.manual_seed(seed)
 
     def warmup(self, scene: Scene) -> float:
-        """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds."""
+        """Compile and run once on ``scene`` so the first real plan runs at full speed; returns seconds.
+
+        The warm-up plan needs a start and goal that the request check lets
+        through, or the iteration is never compiled and the first real plan
+        pays for it (0.6-0.8 s on the paper's frame 0): see :meth:`warmup_pair`.
+        The random stream is put back, so the plans after it draw what they
+        would have drawn without it.
+        """
         t0 = time.perf_counter()
-        lower, upper = np.array(scene.bounds.lower), np.array(scene.bounds.upper)
-        start, goal = 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper  # inside: a map's rim is blocked
+        drawn = self._generator.get_state()
+        start, goal = self.warmup_pair(scene)
         result = self.plan(scene, start, goal)
         if self.config.shortcut and not result.collision_free:  # compile the polish the plan skipped
             problem = self._problem_tensors(scene, start, goal)
             line = torch.as_tensor(self._prior_vector(start, goal, straight=True), dtype=self.dtype, device=self.device)
             self._polish_best(line.expand(self._candidate_count(), -1), problem, scene.robot_radius)
         self.reset()
+        self._generator.set_state(drawn)
         self._finish_s = 0.0  # it timed the polish's compilation, not a plan's finish
         return time.perf_counter() - t0
+
+    def warmup_pair(self, scene: Scene, lattice: int = 9) -> tuple[np.ndarray, np.ndarray]:
+        """A start and goal for the warm-up: a quarter in from opposite corners if both are free, else the
+        first and last free points of a ``lattice`` x ``lattice`` grid inside the bounds (else the corners anyway)."""
+        lower, upper = np.array(scene.bounds.lower), np.array(scene.bounds.upper)
+        pair = np.stack([0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper])  # (2, 2) inside: a map's rim is blocked
+        if not self.blocked(scene, pair).any():
+            return pair[0], pair[1]
+        frac = (np.arange(lattice) + 0.5) / lattice  # (L,)
+        u, v = np.meshgrid(frac, frac, indexing="ij")
+        points = lower + np.stack([u.ravel(), v.ravel()], axis=1) * (upper - lower)  # (L·L, 2)
+        free = points[~self.blocked(scene, points)]
+        return (free[0], free[-1]) if len(free) >= 2 else (pair[0], pair[1])
 
     def plan(self, scene: Scene, start, goal) -> PlanResult:
         """Plan from ``start`` to ``goal`` (metres) through ``scene``.
