@@ -148,3 +148,28 @@ def test_a_failed_build_is_reported_and_not_retried_for_every_frame():
     builds.wait_reports(1)
     assert "out of memory" in builds.reports[0].error
     assert pool.engine_for(96) is None and pool.building() == [] and "out of memory" in pool.failure(96)
+
+
+def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interval_and_puts_both_back():
+    """Inductor's compile worker processes would take a small machine's cores from the planning thread."""
+    import sys
+
+    from torch._inductor import config as inductor_config
+
+    seen = []
+
+    def build(values, capacity):
+        seen.append((inductor_config.compile_threads, sys.getswitchinterval()))
+        return FakeEngine(values, capacity)
+
+    before = (inductor_config.compile_threads, sys.getswitchinterval())
+    reports = []
+    pool = EnginePool(build, apply, {}, on_built=reports.append)
+    pool.start([32])
+    assert seen[0] == before  # the start-up ladder compiles with every core: nothing plans yet
+    assert pool.engine_for(100) is None
+    deadline = time.monotonic() + 10.0
+    while not reports and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert reports and seen[1][0] == 1 and seen[1][1] <= 0.0005
+    assert (inductor_config.compile_threads, sys.getswitchinterval()) == before

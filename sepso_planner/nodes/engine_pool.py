@@ -23,12 +23,15 @@ No rclpy here: the node passes the build function and the wake-up callback.
 
 from __future__ import annotations
 
+import contextlib
 import queue
 import sys
 import threading
 import time
 from dataclasses import dataclass
 from typing import Callable
+
+from torch._inductor import config as inductor_config
 
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import edge_capacity_for
@@ -38,6 +41,12 @@ from sepso_planner.engine.scene import edge_capacity_for
 # CPU, one build beside 100-frame loops), plan p99 during a build 822 -> 286 ms and max 956 -> 407 ms
 # (5 ms, Python's default, against this); a plan alone takes 14 ms p50 either way.
 BUILD_SWITCH_INTERVAL_S = 0.0005
+# And Inductor's pool of compile worker processes (one per core by default) takes both cores of a
+# small machine from the planning thread: a build on the worker compiles its kernels in this
+# process, one at a time, instead. Measured with a 1 ms sleeper thread beside a rebuild (paper
+# engine, a new particle count, heap frozen as the node's, 2-core CPU): longest gap 98-243 ms
+# (four builds) with the pool against 92-101 ms (four builds) without, builds 11.6-16.0 s either way.
+BUILD_COMPILE_THREADS = 1
 
 Build = Callable[[dict, int], Planner]  # (parameter values, edge capacity) -> a warmed-up engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
@@ -188,14 +197,12 @@ class EnginePool:
                 with self._lock:
                     self._queued.discard(job)
                 continue
-            t0, interval = time.perf_counter(), sys.getswitchinterval()
-            sys.setswitchinterval(min(interval, BUILD_SWITCH_INTERVAL_S))
-            try:
-                engine, error = self._build(values, capacity), ""
-            except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
-                engine, error = None, f"{type(exc).__name__}: {exc}"
-            finally:
-                sys.setswitchinterval(interval)
+            t0 = time.perf_counter()
+            with _beside_planning():
+                try:
+                    engine, error = self._build(values, capacity), ""
+                except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
+                    engine, error = None, f"{type(exc).__name__}: {exc}"
             seconds = time.perf_counter() - t0
             with self._lock:
                 self._queued.discard(job)
@@ -208,3 +215,16 @@ class EnginePool:
                         self._swap_if_complete()
             if self._on_built is not None:
                 self._on_built(Built(capacity, seconds, generation, error))
+
+
+@contextlib.contextmanager
+def _beside_planning():
+    """Compile so that the planning thread keeps its turn: a short switch interval, no compile workers."""
+    interval, threads = sys.getswitchinterval(), inductor_config.compile_threads
+    sys.setswitchinterval(min(interval, BUILD_SWITCH_INTERVAL_S))
+    inductor_config.compile_threads = BUILD_COMPILE_THREADS
+    try:
+        yield
+    finally:
+        sys.setswitchinterval(interval)
+        inductor_config.compile_threads = threads
