@@ -92,8 +92,9 @@ def build_parser() -> argparse.ArgumentParser:
     a("--objective", choices=("lfv", "episode"), help="lfv: lowest fitness after T iterations on one instance; "
       "episode (path only): a dynamic episode with PI and AT (default: episode for path, lfv otherwise)")
     a("--scenario", nargs="+", default=["paper"], metavar="SPEC", help="--problem path: the scenarios a score "
-      "is the mean over, each NAME_OR_YAML[:frames=F][:step=S][:repeats=K][:frame=I], unnamed keys from "
-      "--frames, --frame-step, --repeats, --frame (default paper)")
+      "is the mean over, each NAME_OR_YAML[:frames=F][:step=S][:repeats=K][:frame=I][:waypoints=W][:radius=R], "
+      "unnamed keys from --frames, --frame-step, --repeats, --frame; W and R from the scenario's kind (a map: 16 "
+      "and the node's 0.08 m; else 8 and a point robot) (default paper)")
     a("--holdout", nargs="+", metavar="SPEC", help="--problem path: scenarios (specs as --scenario's) and "
       f"seeds=S1,S2,... scored only at the end, the result beside {holdout.REFERENCE}; without scenarios the "
       f"--scenario ones, without seeds the planner seeds {','.join(map(str, holdout.DEFAULT_SEEDS))}")
