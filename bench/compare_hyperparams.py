@@ -87,8 +87,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--sets", default=",".join(DEFAULT_SETS), help="comma-separated shipped names or YAML paths")
     p.add_argument("--seeds", default="1000,1001,1002", help="planner seeds (default 1000,1001,1002)")
     p.add_argument("--frames", type=int, default=100, help="frames per seed (default 100)")
-    p.add_argument("--scenario", default="paper", help="scenario name or YAML path, [:waypoints=W][:radius=R] "
-                   "(default paper; a map: 16 waypoints and 0.08 m unless named)")
+    p.add_argument("--scenario", default="paper", help="scenario name or YAML path, [:frames=F][:step=S]"
+                   "[:waypoints=W][:radius=R] (default paper; frames from --frames, step 1; a map: 16 waypoints "
+                   "and 0.08 m unless named)")
     add_run_args(p)
     args = p.parse_args(argv)
     try:
@@ -108,12 +109,12 @@ def main(argv=None) -> int:
         scenario = scenario_io.load(spec.name)
         base, radius = spec.planned_as(PlannerConfig(device=args.device, compile=not args.no_compile),
                                        scenario.grid is not None)
-        frames = stepped_frames(scenario, args.frames, radius)
+        frames = stepped_frames(scenario, spec.frames, radius, step=spec.frame_step)
         rows = compare(args.sets.split(","), args.seed_list, frames, base)
     except (ValueError, FileNotFoundError) as exc:
         print(f"compare_hyperparams: {exc}", file=sys.stderr)
         return 2
-    print(f"scenario {args.scenario} ({base.waypoints} waypoints, robot radius {radius} m), {args.frames} frames, "
+    print(f"scenario {args.scenario} ({base.waypoints} waypoints, robot radius {radius} m), {spec.frames} frames, "
           f"seeds {args.seeds}, device {base.torch_device()}")
     print(format_table(rows))
     write_json(rows, args.json)

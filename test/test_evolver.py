@@ -140,8 +140,8 @@ def three_frames(small_path_config):
 
 @pytest.mark.parametrize("name, waypoints, radius, step", [("paper", 8, 0.0, 1), ("warehouse", MAP_WAYPOINTS, ROBOT_RADIUS_M, 10)])
 def test_one_member_episode_plans_like_the_planner(small_path_config, name, waypoints, radius, step):
-    """On a map too: the episode's first frame starts from the planner's grid route (the straight line
-    alone finds no free path through the warehouse in 20 iterations)."""
+    """On a map too: the episode's first frame starts from the planner's grid route (measured, not asserted
+    here: from the straight line alone this episode found no free path in 20 iterations)."""
     from sepso_planner.evolver import episode
 
     config = small_path_config.with_changes(waypoints=waypoints)

@@ -106,10 +106,11 @@ def initial_swarm(gen, batch: Batch, params, problem: PathProblem, prior, config
     u = lower.shared_uniform(gen, batch._replace(particles=seeded), d, like=lo)  # (D, B·G, seeded)
     x = torch.cat([centre + half * (2 * u - 1), x[:, :, seeded:]], dim=2)
     x = torch.maximum(torch.minimum(x, hi[:, None, None]), lo[:, None, None])
-    x[:, ::g, 0] = torch.maximum(torch.minimum(prior, hi[:, None]), lo[:, None])  # the prior competes too
+    inside = lambda paths: torch.maximum(torch.minimum(paths, hi[:, None]), lo[:, None])  # noqa: E731 (D, B)
+    x[:, ::g, 0] = inside(prior)  # the prior competes too
     if routed is not None and g > 1:
         line = straight_prior(problem, config.waypoints, batch.members)  # (D, B)
-        x[:, 1::g, 0] = torch.where(routed, torch.maximum(torch.minimum(line, hi[:, None]), lo[:, None]), x[:, 1::g, 0])
+        x[:, 1::g, 0] = torch.where(routed, inside(line), x[:, 1::g, 0])
     return x, v
 
 
