@@ -104,28 +104,26 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
         "device": str(planner.device),
         "torch_threads": torch.get_num_threads(),
         "stage_ms": {name: 1e3 * float(np.mean([st.get(name, 0.0) for st in stages])) for name in STAGES},
-        "polish_picks": polish_picks(picks, planner.config.groups),
+        "polish_picks": polish_picks(picks),
     }
 
 
-def polish_picks(picks: list[int], groups: int) -> dict:
-    """How often the answer came from the best free particle, a group's best, an unpolished one, or no polish."""
-    c = 1 + groups
-    return {"best_free": picks.count(0), "group_best": sum(1 <= p < c for p in picks),
-            "unpolished": sum(p >= c for p in picks), "none": picks.count(-1)}
+def polish_picks(picks: list[int]) -> dict:
+    """How often the answer came from the best free particle, a group's best, or no polish."""
+    return {"best_free": picks.count(0), "group_best": sum(p >= 1 for p in picks), "none": picks.count(-1)}
 
 
 def format_profile(rows: list[dict]) -> str:
     """Mean milliseconds per plan in each stage of ``Planner.plan``, per iteration, and what the polish picked."""
     head = (f"{'variant':<12}" + "".join(f"{name:>12}" for name in STAGES) + f"{'per iter':>10}{'total':>9}"
-            f"{'  polish picks: free best / group best / unpolished / none':<58}")
+            f"{'  polish picks: free best / group best / none':<46}")
     lines = [head, "-" * len(head)]
     for r in rows:
         ms, picks = r["stage_ms"], r["polish_picks"]
         per_iteration = ms["iterations"] / r["iterations_per_frame"] if r["iterations_per_frame"] else float("nan")
         lines.append(f"{r['variant']:<12}" + "".join(f"{ms[name]:>12.3f}" for name in STAGES)
                      + f"{per_iteration:>10.3f}{sum(ms.values()):>9.3f}"
-                     + f"  {picks['best_free']} / {picks['group_best']} / {picks['unpolished']} / {picks['none']}")
+                     + f"  {picks['best_free']} / {picks['group_best']} / {picks['none']}")
     return "\n".join(lines)
 
 

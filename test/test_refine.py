@@ -74,3 +74,30 @@ def test_a_colliding_candidate_is_reported_as_colliding():
     through = np.linspace((1.0, 2.0), (3.0, 2.0), 10)  # straight through the box
     done = run([through], [BOX])
     assert done.counts.tolist()[0] > 0
+
+
+def test_with_prediction_the_polish_never_tightens_a_detour_into_a_movers_way():
+    """A detour over a box that will cross the straight line: polished without the prediction it becomes the
+    straight line and meets the box; with it, it stays a detour that meets nothing, and is no longer than raw."""
+    from sepso_planner.engine.geometry import to_lanes
+    from sepso_planner.engine.path_problem import Prediction, predicted_contacts
+
+    rising = Obstacle("rising", ((1.8, -2.2), (2.2, -2.2), (2.2, -1.8), (1.8, -1.8)), velocity=(0.0, 0.3))
+    scene = Scene((rising,), Bounds(0.0, -3.0, 4.0, 3.0), 0.05)
+    moving = scene.to_tensors(16, "cpu", moving_only=True)
+    prediction = Prediction(moving.edges, moving.edge_v, speed=0.3, horizon=30.0, weight=0.3)
+    detour = np.stack([np.linspace(0.0, 4.0, 10), 1.0 - np.abs(np.linspace(-1.0, 1.0, 10))], axis=1)  # (10, 2) peak (2, 1)
+    detour[1:-1, 1] += np.random.default_rng(0).uniform(-0.05, 0.05, size=8)  # the swarm's wiggle
+    raw = torch.tensor(detour, dtype=torch.float32)[None]
+
+    def meets(paths):
+        px, py = to_lanes(paths)
+        return predicted_contacts(px, py, prediction, 0.05)
+
+    edges = scene.to_tensors(16, "cpu").edges
+    blind = polish(raw, edges, 0.05, rounds=4)
+    aware = polish(raw, edges, 0.05, rounds=4, prediction=prediction)
+    assert meets(raw)[0] == 0 and meets(blind.paths)[0] > 0  # the blind polish pulls it onto the box's way
+    assert meets(aware.paths)[0] == 0 and aware.counts[0] == 0
+    assert float(aware.lengths[0]) <= length(detour) + 1e-5
+    assert float(aware.lengths[0]) < length(detour) - 0.05  # the wiggle is still pulled out

@@ -12,9 +12,8 @@ longer holds up the next one).
 Whatever stops it, the answer is the best collision-free path seen, if any,
 polished (:mod:`sepso_planner.engine.refine`) together with the group bests: the
 shortest polished candidate that passes the exact check is returned.  With
-moving-obstacle prediction on, the polish knows only where obstacles are now,
-so the unpolished candidates compete too and the lowest length plus
-prediction penalty wins.
+moving-obstacle prediction on, the polish never raises a candidate's
+predicted contacts, and the lowest length plus prediction penalty wins.
 """
 
 from __future__ import annotations
@@ -32,7 +31,7 @@ import torch
 from . import swarm
 from .compiling import compile_static
 from .config import PlannerConfig
-from .geometry import contact_count, contact_count_lanes, path_length_lanes, points_in_collision, to_lanes
+from .geometry import contact_count, contact_count_lanes, points_in_collision, to_lanes
 from .grid_route import route, swept
 from .hyperparams import HyperParams
 from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts, prediction_penalty, straight_waypoints
@@ -504,21 +503,18 @@ class Planner:
     def _polish_best(self, candidates: torch.Tensor, problem: PathTensors, radius: float) -> tuple[np.ndarray | None, int]:
         """The best polished candidate ``(C, D)`` that passes the exact check (None if none does), and its index.
 
-        Best is shortest; with prediction, the raw candidates compete too and
-        best is the lowest length plus prediction penalty (index ``C + i``:
-        candidate ``i`` unpolished).  The index comes back in the same host
-        read as the path.
+        Best is shortest; with prediction, the lowest length plus prediction
+        penalty (the polish never raises a candidate's ``Q_p``, so a polished
+        path is never worse than its raw one).  The index comes back in the
+        same host read as the path.
         """
         raw = self._full_path(candidates, problem)  # (C, P, 2)
-        done = self._polish(raw, problem.edges, radius, self.config.refine_rounds)
+        done = self._polish(raw, problem.edges, radius, self.config.refine_rounds, prediction=problem.prediction)
         paths, counts, scores = done.paths, done.counts, done.lengths  # (C, P, 2), (C,), (C,)
         if problem.prediction is not None:
-            c = raw.shape[0]
-            paths, counts = torch.cat([paths, raw]), torch.cat([counts, contact_count(raw, problem.edges, radius, self._kernel)])
-            px, py = to_lanes(paths)  # (P, 2C): the polished, then the raw
-            scores = torch.cat([scores, path_length_lanes(px[:, c:], py[:, c:])])
+            px, py = to_lanes(paths)  # (P, C)
             scores = scores + prediction_penalty(px, py, problem.prediction, self._scalar("beta", self.config.beta), radius)
-        scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,) or (2C,)
+        scores = torch.where(counts == 0, scores, torch.full_like(scores, math.inf))  # (C,)
         pick = scores.argmin().view(1)
         answer = torch.cat([scores.index_select(0, pick), pick.to(scores.dtype), paths.index_select(0, pick).reshape(-1)])
         answer = answer.cpu().numpy().astype(np.float64)

@@ -23,6 +23,17 @@ Two steps, each never lengthening a path:
 
 Moves and chords are checked with ``radius + margin`` so the answer keeps a
 small clearance that float round-off elsewhere (shapely, float64) cannot eat.
+
+With moving-obstacle prediction the polish also keeps ``Q_p`` (where a robot
+driving the path would meet the movers) from rising: a tightening move is
+made if the path with that point moved alone (by its largest free step)
+meets the movers no more often, and a shortcut or a whole parity sweep that
+would raise ``Q_p`` is undone for that candidate.  A polished candidate is
+then never longer and never predicted to meet more movers than it was raw.
+(Before this guard the polish knew only where the movers are now: a tight
+path grazed a mover's predicted track, lost to its own zig-zagging raw
+version, and the robot drove the zig-zags: 242 of 456 closed-loop answers
+in bounce mode, seeds 0-9, were raw.)
 """
 
 from __future__ import annotations
@@ -31,7 +42,8 @@ from typing import NamedTuple
 
 import torch
 
-from .geometry import Edges, contact_count_lanes, path_length_lanes
+from .geometry import Edges, contact_count_lanes, path_length_lanes, to_lanes
+from .path_problem import Prediction, predicted_contacts
 
 # Clearance (metres) kept by every shortcut and move on top of the robot radius.
 POLISH_MARGIN = 1e-4
@@ -43,6 +55,32 @@ class Polished(NamedTuple):
     paths: torch.Tensor  # (C, P, 2)
     counts: torch.Tensor  # (C,) contact counts; 0 means collision-free
     lengths: torch.Tensor  # (C,)
+
+
+class TimingGuard(NamedTuple):
+    """Keeps the polish from raising ``Q_p``: the movers' prediction and the robot radius it is judged at."""
+
+    prediction: Prediction
+    radius: float
+
+    def contacts(self, paths: torch.Tensor) -> torch.Tensor:
+        """``Q_p`` ``(...,)`` of paths ``(..., P, 2)``."""
+        px, py = to_lanes(paths.reshape(-1, paths.shape[-2], 2))  # (P, B)
+        return predicted_contacts(px, py, self.prediction, self.radius).view(paths.shape[:-2])
+
+    def no_worse(self, before: torch.Tensor, after: torch.Tensor, q_before: torch.Tensor) -> torch.Tensor:
+        """Each candidate's ``after`` ``(C, P, 2)`` where it meets the movers no more often than ``before``, else ``before``."""
+        kept = self.contacts(after) <= q_before  # (C,)
+        return torch.where(kept[:, None, None], after, before)
+
+    def single_moves(self, paths: torch.Tensor, first: int, moved: torch.Tensor, q_before: torch.Tensor) -> torch.Tensor:
+        """For moves ``moved`` ``(C, M, 2)`` of the points ``first, first + 2, ...`` of paths ``(C, P, 2)``:
+        whether each, made alone, leaves its path's ``Q_p`` no higher, ``(C, M)``."""
+        c, m, _ = moved.shape
+        p = paths.shape[1]
+        which = torch.arange(p, device=paths.device)[None, :] == (first + 2 * torch.arange(m, device=paths.device))[:, None]  # (M, P)
+        alone = torch.where(which[None, :, :, None], moved[:, :, None, :], paths[:, None])  # (C, M, P, 2)
+        return self.contacts(alone) <= q_before[:, None]
 
 
 def _count(paths: torch.Tensor, edges, radius: float, kernel) -> torch.Tensor:
@@ -92,7 +130,8 @@ def _along_chords(paths: torch.Tensor, on_chain: torch.Tensor) -> torch.Tensor:
     return a + frac * (b - a)
 
 
-def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges, radius: float, kernel):
+def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges, radius: float, kernel,
+                    guard: TimingGuard | None = None):
     """Move the interior points ``first, first + 2, ...`` of ``paths`` ``(C, P, 2)`` towards their chords."""
     p = paths.shape[1]
     mid, prev, nxt = paths[:, first : p - 1 : 2], paths[:, first - 1 : p - 2 : 2], paths[:, first + 1 :: 2]  # (C, M, 2)
@@ -109,29 +148,40 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
 
     free = (kernel(lanes(0), lanes(1), edges, radius) == 0).view(s, c, m)  # (S, C, M)
     step = torch.where(free, steps[:, None, None], torch.zeros_like(steps[:, None, None])).amax(0)  # (C, M)
+    if guard is not None:  # the largest free step of each point, unless alone it would meet the movers more
+        q_before = guard.contacts(paths)  # (C,)
+        kept = guard.single_moves(paths, first, mid + step[..., None] * pull, q_before)  # (C, M)
+        step = torch.where(kept, step, torch.zeros_like(step))
     out = paths.clone()
     out[:, first : p - 1 : 2] = mid + step[..., None] * pull
-    return out
+    return out if guard is None else guard.no_worse(paths, out, q_before)
 
 
-def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes):
+def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes,
+            guard: TimingGuard | None = None):
     """``rounds`` elastic-band sweeps over the interior points of ``paths`` ``(C, P, 2)``."""
     sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (S,) 1, 1/2, ...
     for _ in range(rounds):
         for first in (1, 2):
-            paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
+            paths = _tighten_parity(paths, first, sizes, edges, radius, kernel, guard)
     return paths
 
 
-def polish(paths: torch.Tensor, edges: Edges, radius: float, rounds: int, kernel=contact_count_lanes) -> Polished:
+def polish(paths: torch.Tensor, edges: Edges, radius: float, rounds: int, kernel=contact_count_lanes,
+           prediction: Prediction | None = None) -> Polished:
     """Shortcut then tighten candidates ``(C, P, 2)``; their exact counts at ``radius`` and lengths.
 
     A candidate's polished path is free wherever its own segments were, so a
     free candidate stays free; the returned counts are the exact check of
-    what is returned, never of an earlier stage.
+    what is returned, never of an earlier stage.  With ``prediction`` no
+    step raises a candidate's ``Q_p`` (see the module docstring).
     """
     safe = radius + POLISH_MARGIN
-    out = tighten(shortcut(paths, edges, safe, kernel), edges, safe, rounds, kernel=kernel)
+    guard = None if prediction is None else TimingGuard(prediction, radius)
+    cut = shortcut(paths, edges, safe, kernel)
+    if guard is not None:
+        cut = guard.no_worse(paths, cut, guard.contacts(paths))
+    out = tighten(cut, edges, safe, rounds, kernel=kernel, guard=guard)
     counts = _count(out[:, None], edges, radius, kernel)[:, 0]  # (C,)
     lanes = out.transpose(0, 1)  # (P, C, 2)
     return Polished(out, counts, path_length_lanes(lanes[..., 0], lanes[..., 1]))

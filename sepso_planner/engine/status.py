@@ -47,8 +47,7 @@ class PlanResult:
     elapsed_s: float = 0.0
     message: str = ""
     stages: dict = field(default_factory=dict)  # seconds per stage of the plan, in order (see Planner.plan)
-    # the polish candidate the answer came from: 0 the best free particle, 1 + g group g's best, C + i
-    # candidate i unpolished (with prediction, C candidates); -1 not polished
+    # the polish candidate the answer came from: 0 the best free particle, 1 + g group g's best; -1 not polished
     polished_from: int = -1
 
     @property
