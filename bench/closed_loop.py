@@ -75,6 +75,7 @@ class LoopSettings:
     time_scale: float = 1.0  # the robot drives its old route for the plan time times this while a plan runs
     horizon: float = 4.0  # prediction horizon, seconds, when prediction is on
     spread: float = 0.05  # m/s: predicted clearance growth, for obstacles that change velocity
+    time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
@@ -227,7 +228,7 @@ def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopS
         return node_engine(grid, device, compile_, prediction_horizon_s=horizon, robot_speed=s.speed,
                            prediction_spread=s.spread)
     cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=edge_capacity, prediction_horizon_s=horizon,
-                        robot_speed=s.speed, prediction_spread=s.spread)
+                        robot_speed=s.speed, prediction_spread=s.spread, time_budget_s=s.time_budget)
     return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
 
 
@@ -326,6 +327,9 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help=f"prediction and sweep horizon in seconds (default {LoopSettings.horizon})")
     p.add_argument("--spread", type=float, default=LoopSettings.spread,
                    help=f"prediction clearance growth in m/s (default {LoopSettings.spread})")
+    p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
+                   help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
+                        f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")
     p.add_argument("--time-scale", type=float, default=LoopSettings.time_scale,
                    help="the robot drives its old route for the measured plan time times this while a plan runs "
                         f"(default {LoopSettings.time_scale}; 0: plans take no time; 5: a CPU 5x slower)")
@@ -343,15 +347,15 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error("the peers plan the random world only (on a map the visibility graph takes seconds a plan)")
     if not 0.0 < args.horizon <= 600.0 or not 0.0 <= args.spread <= 100.0 or args.max_frames < 0:
         p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
-    if not 0.0 <= args.time_scale <= 1000.0:
-        p.error("--time-scale must be in [0, 1000]")
+    if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0:
+        p.error("--time-scale must be in [0, 1000] and --time-budget in [0, 3600] seconds")
     return args
 
 
 def world_settings(world: str, args) -> LoopSettings:
     """The robot and episode of ``world`` (``MAP_LOOP`` on a map), with the command line's changes."""
     base = LoopSettings() if world == "random" else MAP_LOOP
-    return replace(base, horizon=args.horizon, spread=args.spread, time_scale=args.time_scale,
+    return replace(base, horizon=args.horizon, spread=args.spread, time_scale=args.time_scale, time_budget=args.time_budget,
                    max_frames=args.max_frames or base.max_frames)
 
 

@@ -161,6 +161,15 @@ def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
     assert planner.config.predicts and planner.config.robot_speed == closed_loop.LoopSettings.speed
 
 
+def test_the_command_line_sets_the_prediction_and_the_time_budget_of_the_random_worlds_sepso():
+    args = closed_loop.parse_args(["--spread", "0.02", "--time-budget", "0.1"])
+    settings = closed_loop.world_settings("random", args)
+    cfg = closed_loop.make_planner("sepso_prediction", "cpu", False, settings).config
+    assert (cfg.prediction_spread, cfg.time_budget_s, cfg.prediction_horizon_s) == (0.02, 0.1, settings.horizon)
+    with pytest.raises(SystemExit):
+        closed_loop.parse_args(["--time-budget", "-1"])
+
+
 def test_the_benchmark_prints_and_writes_both_settings(tmp_path, capsys):
     out = tmp_path / "closed_loop.json"
     argv = ["--seeds", "1", "--first-seed", "1000", "--modes", "bounce", "--max-frames", "2", "--no-compile",
