@@ -74,13 +74,16 @@ class LoopSettings:
     goal_tolerance: float = 0.05
     time_scale: float = 1.0  # the robot drives its old route for the plan time times this while a plan runs
     horizon: float = 4.0  # prediction horizon, seconds, when prediction is on
-    spread: float = 0.05  # m/s: predicted clearance growth, for obstacles that change velocity
+    # m/s: predicted clearance growth, for obstacles that change velocity.  Chosen on seeds 0-99 (bounce and
+    # random, 4 s horizon): 0.02 arrived in all 200 episodes, 19.2 / 17.6 s to the goal; 0.05 in 198, 23.7 /
+    # 21.2 s; 0 collided once (README).
+    spread: float = 0.02
     time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
 # (the warehouse's longest held-out routes are 50-56 m: 100-112 s on the optimum itself).
-MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000)
+MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000, spread=0.05)
 
 
 @dataclass(frozen=True)
@@ -325,8 +328,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                         "the peers on the random world only)")
     p.add_argument("--horizon", type=float, default=LoopSettings.horizon,
                    help=f"prediction and sweep horizon in seconds (default {LoopSettings.horizon})")
-    p.add_argument("--spread", type=float, default=LoopSettings.spread,
-                   help=f"prediction clearance growth in m/s (default {LoopSettings.spread})")
+    p.add_argument("--spread", type=float, default=None,
+                   help=f"prediction clearance growth in m/s (default {LoopSettings.spread}, {MAP_LOOP.spread} on a map)")
     p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
                    help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
                         f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")
@@ -345,7 +348,7 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error(f"--worlds must be a subset of {list(WORLDS)} and --planners of {list(PLANNERS)}")
     if worlds != ["random"] and any(n in PEERS for n in planners):
         p.error("the peers plan the random world only (on a map the visibility graph takes seconds a plan)")
-    if not 0.0 < args.horizon <= 600.0 or not 0.0 <= args.spread <= 100.0 or args.max_frames < 0:
+    if not 0.0 < args.horizon <= 600.0 or not 0.0 <= (args.spread or 0.0) <= 100.0 or args.max_frames < 0:
         p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
     if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0:
         p.error("--time-scale must be in [0, 1000] and --time-budget in [0, 3600] seconds")
@@ -355,7 +358,8 @@ def parse_args(argv=None) -> argparse.Namespace:
 def world_settings(world: str, args) -> LoopSettings:
     """The robot and episode of ``world`` (``MAP_LOOP`` on a map), with the command line's changes."""
     base = LoopSettings() if world == "random" else MAP_LOOP
-    return replace(base, horizon=args.horizon, spread=args.spread, time_scale=args.time_scale, time_budget=args.time_budget,
+    spread = base.spread if args.spread is None else args.spread
+    return replace(base, horizon=args.horizon, spread=spread, time_scale=args.time_scale, time_budget=args.time_budget,
                    max_frames=args.max_frames or base.max_frames)
 
 

@@ -170,6 +170,13 @@ def test_the_command_line_sets_the_prediction_and_the_time_budget_of_the_random_
         closed_loop.parse_args(["--time-budget", "-1"])
 
 
+def test_each_world_keeps_the_spread_chosen_for_it_unless_the_command_line_sets_one():
+    defaults = closed_loop.parse_args([])
+    assert closed_loop.world_settings("random", defaults).spread == 0.02
+    assert closed_loop.world_settings("depot", defaults).spread == 0.05
+    assert closed_loop.world_settings("depot", closed_loop.parse_args(["--spread", "0"])).spread == 0.0
+
+
 def test_the_benchmark_prints_and_writes_both_settings(tmp_path, capsys):
     out = tmp_path / "closed_loop.json"
     argv = ["--seeds", "1", "--first-seed", "1000", "--modes", "bounce", "--max-frames", "2", "--no-compile",
