@@ -35,11 +35,11 @@ planner:
     polish_group_bests: true  # (compiled) polish every group's best too; publish the shortest free one
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
     # path at robot_speed meets obstacles keeping their velocities within the horizon; on by default:
-    # in the closed-loop benchmark it took arrivals from 45-70 % to 99 %, with no collisions
+    # in the closed-loop benchmark it took arrivals from 52-67 % to 99.5-100 % (bench/closed_loop.py, README)
     prediction_horizon_s: 4.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
-    prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second
+    prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second (the maps' setting)
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map
