@@ -44,7 +44,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--out", type=Path, default=Path("demo_out"), help="output folder (default demo_out)")
     p.add_argument("--no-figures", action="store_true", help="skip the PNG and GIF")
     p.add_argument("--no-bag", action="store_true", help="do not record <out>/run.mcap")
-    p.add_argument("--startup-timeout", type=float, default=180.0, help="seconds to wait for the planner's warm-up")
+    p.add_argument("--startup-timeout", type=float, default=600.0,
+                   help="seconds to wait for the planner's warm-up (default 600: with empty compile caches a map "
+                        "engine with prediction took 197 s on a 2-core CPU)")
     args = p.parse_args(argv)
     if args.frames < 1 or args.rate_hz <= 0 or args.seconds < 0:
         p.error("--frames must be >= 1, --rate-hz > 0 and --seconds >= 0")

@@ -68,10 +68,12 @@ class TimingGuard(NamedTuple):
         px, py = to_lanes(paths.reshape(-1, paths.shape[-2], 2))  # (P, B)
         return predicted_contacts(px, py, self.prediction, self.radius).view(paths.shape[:-2])
 
-    def no_worse(self, before: torch.Tensor, after: torch.Tensor, q_before: torch.Tensor) -> torch.Tensor:
-        """Each candidate's ``after`` ``(C, P, 2)`` where it meets the movers no more often than ``before``, else ``before``."""
-        kept = self.contacts(after) <= q_before  # (C,)
-        return torch.where(kept[:, None, None], after, before)
+    def no_worse(self, before: torch.Tensor, after: torch.Tensor, q_before: torch.Tensor):
+        """Each candidate's ``after`` ``(C, P, 2)`` where it meets the movers no more often than ``before``, else
+        ``before``; and the ``Q_p`` ``(C,)`` of what is kept (carried on, so no sweep counts a path twice)."""
+        q_after = self.contacts(after)  # (C,)
+        kept = q_after <= q_before
+        return torch.where(kept[:, None, None], after, before), torch.where(kept, q_after, q_before)
 
     def single_moves(self, paths: torch.Tensor, first: int, moved: torch.Tensor, q_before: torch.Tensor) -> torch.Tensor:
         """For moves ``moved`` ``(C, M, 2)`` of the points ``first, first + 2, ...`` of paths ``(C, P, 2)``:
@@ -131,8 +133,11 @@ def _along_chords(paths: torch.Tensor, on_chain: torch.Tensor) -> torch.Tensor:
 
 
 def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges, radius: float, kernel,
-                    guard: TimingGuard | None = None):
-    """Move the interior points ``first, first + 2, ...`` of ``paths`` ``(C, P, 2)`` towards their chords."""
+                    guard: TimingGuard | None = None, q: torch.Tensor | None = None):
+    """Move the interior points ``first, first + 2, ...`` of ``paths`` ``(C, P, 2)`` towards their chords.
+
+    With a ``guard``, ``q`` ``(C,)`` is the paths' ``Q_p`` and the result is ``(paths, Q_p)``.
+    """
     p = paths.shape[1]
     mid, prev, nxt = paths[:, first : p - 1 : 2], paths[:, first - 1 : p - 2 : 2], paths[:, first + 1 :: 2]  # (C, M, 2)
     chord = nxt - prev
@@ -149,21 +154,23 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
     free = (kernel(lanes(0), lanes(1), edges, radius) == 0).view(s, c, m)  # (S, C, M)
     step = torch.where(free, steps[:, None, None], torch.zeros_like(steps[:, None, None])).amax(0)  # (C, M)
     if guard is not None:  # the largest free step of each point, unless alone it would meet the movers more
-        q_before = guard.contacts(paths)  # (C,)
-        kept = guard.single_moves(paths, first, mid + step[..., None] * pull, q_before)  # (C, M)
+        kept = guard.single_moves(paths, first, mid + step[..., None] * pull, q)  # (C, M)
         step = torch.where(kept, step, torch.zeros_like(step))
     out = paths.clone()
     out[:, first : p - 1 : 2] = mid + step[..., None] * pull
-    return out if guard is None else guard.no_worse(paths, out, q_before)
+    return out if guard is None else guard.no_worse(paths, out, q)
 
 
 def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes,
-            guard: TimingGuard | None = None):
-    """``rounds`` elastic-band sweeps over the interior points of ``paths`` ``(C, P, 2)``."""
+            guard: TimingGuard | None = None, q: torch.Tensor | None = None):
+    """``rounds`` elastic-band sweeps over the interior points of ``paths`` ``(C, P, 2)`` (``q``: their ``Q_p``, with a guard)."""
     sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (S,) 1, 1/2, ...
     for _ in range(rounds):
         for first in (1, 2):
-            paths = _tighten_parity(paths, first, sizes, edges, radius, kernel, guard)
+            if guard is None:
+                paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
+            else:
+                paths, q = _tighten_parity(paths, first, sizes, edges, radius, kernel, guard, q)
     return paths
 
 
@@ -178,10 +185,10 @@ def polish(paths: torch.Tensor, edges: Edges, radius: float, rounds: int, kernel
     """
     safe = radius + POLISH_MARGIN
     guard = None if prediction is None else TimingGuard(prediction, radius)
-    cut = shortcut(paths, edges, safe, kernel)
+    cut, q = shortcut(paths, edges, safe, kernel), None
     if guard is not None:
-        cut = guard.no_worse(paths, cut, guard.contacts(paths))
-    out = tighten(cut, edges, safe, rounds, kernel=kernel, guard=guard)
+        cut, q = guard.no_worse(paths, cut, guard.contacts(paths))
+    out = tighten(cut, edges, safe, rounds, kernel=kernel, guard=guard, q=q)
     counts = _count(out[:, None], edges, radius, kernel)[:, 0]  # (C,)
     lanes = out.transpose(0, 1)  # (P, C, 2)
     return Polished(out, counts, path_length_lanes(lanes[..., 0], lanes[..., 1]))
