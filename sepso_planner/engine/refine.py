@@ -65,8 +65,7 @@ class TimingGuard(NamedTuple):
 
     def contacts(self, paths: torch.Tensor) -> torch.Tensor:
         """``Q_p`` ``(...,)`` of paths ``(..., P, 2)``."""
-        px, py = to_lanes(paths.reshape(-1, paths.shape[-2], 2))  # (P, B)
-        return predicted_contacts(px, py, self.prediction, self.radius).view(paths.shape[:-2])
+        return _per_path(lambda px, py: predicted_contacts(px, py, self.prediction, self.radius), paths)
 
     def no_worse(self, before: torch.Tensor, after: torch.Tensor, q_before: torch.Tensor):
         """Each candidate's ``after`` ``(C, P, 2)`` where it meets the movers no more often than ``before``, else
@@ -85,11 +84,15 @@ class TimingGuard(NamedTuple):
         return self.contacts(alone) <= q_before[:, None]
 
 
+def _per_path(measure, paths: torch.Tensor) -> torch.Tensor:
+    """``measure(px, py)`` of lane coordinates ``(Q, B)`` -> ``(B,)``, applied to paths ``(..., Q, 2)``: ``(...,)``."""
+    px, py = to_lanes(paths.reshape(-1, paths.shape[-2], 2))  # (Q, B)
+    return measure(px, py).view(paths.shape[:-2])
+
+
 def _count(paths: torch.Tensor, edges, radius: float, kernel) -> torch.Tensor:
     """Contact counts ``(...,)`` of paths ``(..., Q, 2)``."""
-    flat = paths.reshape(-1, paths.shape[-2], 2)  # (B, Q, 2)
-    px, py = flat[..., 0].T.contiguous(), flat[..., 1].T.contiguous()  # (Q, B)
-    return kernel(px, py, edges, radius).view(paths.shape[:-2])
+    return _per_path(lambda px, py: kernel(px, py, edges, radius), paths)
 
 
 def shortcut(paths: torch.Tensor, edges, radius: float, kernel=contact_count_lanes) -> torch.Tensor:
@@ -136,7 +139,8 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
                     guard: TimingGuard | None = None, q: torch.Tensor | None = None):
     """Move the interior points ``first, first + 2, ...`` of ``paths`` ``(C, P, 2)`` towards their chords.
 
-    With a ``guard``, ``q`` ``(C,)`` is the paths' ``Q_p`` and the result is ``(paths, Q_p)``.
+    Returns the moved paths and their ``Q_p`` ``(C,)``: with a ``guard``, ``q`` is the paths' ``Q_p``
+    on entry; without one it is None and stays None.
     """
     p = paths.shape[1]
     mid, prev, nxt = paths[:, first : p - 1 : 2], paths[:, first - 1 : p - 2 : 2], paths[:, first + 1 :: 2]  # (C, M, 2)
@@ -158,7 +162,7 @@ def _tighten_parity(paths: torch.Tensor, first: int, steps: torch.Tensor, edges,
         step = torch.where(kept, step, torch.zeros_like(step))
     out = paths.clone()
     out[:, first : p - 1 : 2] = mid + step[..., None] * pull
-    return out if guard is None else guard.no_worse(paths, out, q)
+    return (out, q) if guard is None else guard.no_worse(paths, out, q)
 
 
 def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int = 8, kernel=contact_count_lanes,
@@ -167,10 +171,7 @@ def tighten(paths: torch.Tensor, edges, radius: float, rounds: int, steps: int =
     sizes = 0.5 ** torch.arange(steps, dtype=paths.dtype, device=paths.device)  # (S,) 1, 1/2, ...
     for _ in range(rounds):
         for first in (1, 2):
-            if guard is None:
-                paths = _tighten_parity(paths, first, sizes, edges, radius, kernel)
-            else:
-                paths, q = _tighten_parity(paths, first, sizes, edges, radius, kernel, guard, q)
+            paths, q = _tighten_parity(paths, first, sizes, edges, radius, kernel, guard, q)
     return paths
 
 
