@@ -10,6 +10,8 @@ planner:
     waypoints: 8              # (compiled) W free waypoints between start and goal
     device: auto              # (compiled) auto = CUDA when present, else CPU
     compile: true             # (compiled) torch.compile at start-up (warm-up), then fast plans
+    prebuilt_engines: true    # rebuilds compile in a child process, stored for next time (loaded at start-up)
+    engine_store_dir: ""      # empty: ~/.cache/sepso_planner/engines ($XDG_CACHE_HOME)
     edge_capacities: [32, 256, 1024]  # (compiled) at start-up, ready after the first; paper 32, crowded 256, large 1024 edges
     max_edges: 1024           # a scene with more obstacle edges gets TOO_MANY_EDGES, not a plan
     hyperparams_file: ''      # '' = paper_sepso_path (Table hyper8path); a shipped set name or a YAML path

@@ -31,10 +31,12 @@ class Builds:
         self.instant, self.fail = instant, fail
         self.release = threading.Event()
         self.built: list[tuple[int, dict]] = []
+        self.beside: list[bool] = []  # for each build, whether the pool said it runs beside planning
         self.reports = []
         self.done = threading.Condition()
 
-    def __call__(self, values: dict, capacity: int) -> FakeEngine:
+    def __call__(self, values: dict, capacity: int, beside_planning: bool) -> FakeEngine:
+        self.beside.append(beside_planning)
         if capacity > self.instant:
             assert self.release.wait(10.0), "test never released the build"
         if capacity == self.fail:
@@ -76,6 +78,7 @@ def test_start_builds_the_whole_ladder_before_the_first_plan():
     pool.start([1024, 32, 256], progress=lambda capacity, seconds: progress.append(capacity))
     assert pool.capacities == [32, 256, 1024] and pool.building() == [] and progress == [32, 256, 1024]
     assert builds.reports == []  # nothing was built off the caller's thread
+    assert builds.beside == [False, False, False]  # nothing plans yet: the build may take the whole process
 
 
 def test_a_scene_beyond_every_built_engine_gets_none_at_once_and_its_engine_is_built(builds):
@@ -88,6 +91,7 @@ def test_a_scene_beyond_every_built_engine_gets_none_at_once_and_its_engine_is_b
     builds.release.set()
     builds.wait_reports(1)
     assert pool.engine_for(96).capacity == 128
+    assert builds.beside == [False, True]  # the worker's build is told it runs beside planning
 
 
 def test_small_scenes_go_back_to_the_small_engine_and_keep_the_stream_memory(builds):
@@ -158,7 +162,7 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
 
     seen = []
 
-    def build(values, capacity):
+    def build(values, capacity, beside_planning):
         seen.append((inductor_config.compile_threads, sys.getswitchinterval()))
         return FakeEngine(values, capacity)
 

@@ -726,7 +726,7 @@ def test_a_bad_map_is_refused_naming_the_field_and_the_last_good_map_stays(map_g
 @pytest.mark.parametrize("bounds", [(0.0, 0.0, 30.2, 15.35), (-15.1, -25.0, 15.08, 25.22), (0.05, 0.05, 3.6, 3.6)])
 def test_the_warm_up_map_covers_the_bounds_so_the_warm_up_plan_runs_every_stage(bounds):
     from sepso_planner.engine.scene import Bounds
-    from sepso_planner.nodes.planner_node import free_grid
+    from sepso_planner.nodes.engine_build import free_grid
 
     b = Bounds(*bounds)
     g = free_grid(b).bounds

@@ -7,7 +7,7 @@ from sepso_planner.engine.grid_map import GridMap, cell_capacity_for
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import Scene
 from sepso_planner.nodes import planner_params as pp
-from sepso_planner.nodes.planner_node import free_grid
+from sepso_planner.nodes.engine_build import free_grid
 
 NODE_RADIUS = pp.defaults()["robot_radius"]  # 0.08 m
 

@@ -22,3 +22,15 @@ FUSION_OPTIONS = {"realize_opcount_threshold": 100, "realize_reads_threshold": 8
 def compile_static(fn):
     """``fn`` compiled for fixed shapes as one graph (no silent fallback to eager), with ``FUSION_OPTIONS``."""
     return torch.compile(fn, dynamic=False, fullgraph=True, options=FUSION_OPTIONS)
+
+
+def compile_ahead(fn, args: tuple, kwargs: dict):
+    """``fn`` compiled as :func:`compile_static` would, now, for exactly these inputs; savable to a file.
+
+    The result checks its guards on every call and raises ``RuntimeError``
+    (:data:`GUARD_FAILED`) for inputs it was not compiled for.
+    """
+    return compile_static(fn).aot_compile((args, kwargs))
+
+
+GUARD_FAILED = "GuardManager check failed"  # how an ahead-of-time compiled function refuses other inputs

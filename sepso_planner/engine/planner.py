@@ -77,6 +77,27 @@ def tensor_iteration(state, best, problem, params, w, r, lower, upper, alpha, be
     return state, best
 
 
+class EngineFunctions(NamedTuple):
+    """The three tensor functions a plan calls, eager or compiled: the iteration, the exact contact kernel, the polish."""
+
+    step: Callable  # tensor_iteration's signature
+    kernel: Callable  # contact_count_lanes's
+    polish: Callable  # refine.polish's
+
+
+EAGER = EngineFunctions(tensor_iteration, contact_count_lanes, polish)
+
+
+def default_functions(config: PlannerConfig, iteration: Callable | None = None) -> EngineFunctions:
+    """The functions a planner for ``config`` runs unless given others: compiled in this process when
+    ``config.compile``; a custom ``iteration`` runs as given, beside the eager kernel."""
+    if not config.compile:
+        return EAGER._replace(step=iteration or tensor_iteration)
+    if iteration is not None:
+        return EngineFunctions(iteration, contact_count_lanes, compile_static(polish))
+    return EngineFunctions(*(compile_static(fn) for fn in EAGER))
+
+
 class SearchSetup(NamedTuple):
     """What a plan's search needs that stays put between frames: box ``(D,)``, group parameters, inertias."""
 
@@ -89,7 +110,10 @@ class SearchSetup(NamedTuple):
 class Planner:
     """Stateful planner for a stream of frames (one scene, start and goal per call)."""
 
-    def __init__(self, config: PlannerConfig, hyper: HyperParams, iteration: Callable | None = None):
+    def __init__(self, config: PlannerConfig, hyper: HyperParams, iteration: Callable | None = None,
+                 functions: EngineFunctions | None = None):
+        """``functions``, if given, are run instead of :func:`default_functions` (say, compiled elsewhere
+        ahead of time for this configuration: :mod:`sepso_planner.engine.engine_store`)."""
         if hyper.groups != config.groups:
             raise ValueError(
                 f"hyper-parameters have {hyper.groups} groups but the planner is configured for {config.groups}"
@@ -100,17 +124,11 @@ class Planner:
         self.dtype = torch.float32
         self._generator = torch.Generator(device=self.device)
         self._generator.manual_seed(config.seed)
-        step = iteration or tensor_iteration
-        self._kernel = contact_count_lanes  # the exact check for the few paths outside the swarm
         if config.compile:
             # Each edge capacity, swarm size and prediction setting is a compiled variant of the same
             # functions; past dynamo's default of 8 it would silently run them uncompiled.
             torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, RECOMPILE_LIMIT)
-        if config.compile and iteration is None:
-            step = compile_static(step)
-            self._kernel = compile_static(contact_count_lanes)
-        self._polish = compile_static(polish) if config.compile else polish
-        self._iteration = step
+        self.functions = functions or default_functions(config, iteration)
         self._read_every = config.at_read_every or (AT_READ_EVERY_CUDA if self.device.type == "cuda" else 1)
         self._capacity = config.edge_capacity or 0
         self._prior: np.ndarray | None = None  # (W, 2) previous best waypoints
@@ -300,7 +318,7 @@ class Planner:
             if not scene.bounds.contains(*p):
                 return PlanStatus.OUT_OF_BOUNDS, f"{name} {p.tolist()} is outside the map bounds {scene.bounds}"
         points = torch.stack([problem.start, problem.goal])
-        hits = points_in_collision(points, problem.edges, scene.robot_radius, self._kernel).tolist()
+        hits = points_in_collision(points, problem.edges, scene.robot_radius, self.functions.kernel).tolist()
         if hits[0]:
             return PlanStatus.START_IN_COLLISION, f"start {start.tolist()} is inside or too close to an obstacle"
         if hits[1]:
@@ -432,7 +450,7 @@ class Planner:
             w = setup.inertias[k]
             r = self._uniform(3, 1, cfg.groups, cfg.particles)
             alpha, beta = self._scalar("alpha", cfg.alpha), self._scalar("beta", cfg.beta)
-            stepped = self._iteration(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
+            stepped = self.functions.step(state, best, problem, params, w, r, lower, upper, alpha, beta, radius)
             if device_at is None:
                 state, best = stepped
                 tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
@@ -509,7 +527,7 @@ class Planner:
         same host read as the path.
         """
         raw = self._full_path(candidates, problem)  # (C, P, 2)
-        done = self._polish(raw, problem.edges, radius, self.config.refine_rounds, prediction=problem.prediction)
+        done = self.functions.polish(raw, problem.edges, radius, self.config.refine_rounds, prediction=problem.prediction)
         paths, counts, scores = done.paths, done.counts, done.lengths  # (C, P, 2), (C,), (C,)
         if problem.prediction is not None:
             px, py = to_lanes(paths)  # (P, C)

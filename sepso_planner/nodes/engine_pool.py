@@ -18,6 +18,12 @@ new ones on a worker thread:
   prediction numbers, the hyper-parameter table, the seed) to every engine
   at once.
 
+The build function is told whether it runs beside planning: the node's then
+compiles in a child process (:mod:`sepso_planner.engine.engine_store`), so the
+worker thread only waits, without the GIL; a compile that does run in this
+process anyway (prebuilt engines off, or the child failed) gets the settings
+below.
+
 No rclpy here: the node passes the build function and the wake-up callback.
 """
 
@@ -48,7 +54,7 @@ BUILD_SWITCH_INTERVAL_S = 0.0005
 # (four builds) with the pool against 92-101 ms (four builds) without, builds 11.6-16.0 s either way.
 BUILD_COMPILE_THREADS = 1
 
-Build = Callable[[dict, int], Planner]  # (parameter values, edge capacity) -> a warmed-up engine
+Build = Callable[[dict, int, bool], Planner]  # (parameter values, edge capacity, beside planning) -> a warmed-up engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
 
 
@@ -93,7 +99,7 @@ class EnginePool:
         t0 = time.perf_counter()
         for capacity in sorted(set(capacities)):
             t = time.perf_counter()
-            engine = self._build(self._values, capacity)
+            engine = self._build(self._values, capacity, False)
             with self._lock:
                 self._engines[capacity] = engine
             if progress is not None:
@@ -200,7 +206,7 @@ class EnginePool:
             t0 = time.perf_counter()
             with _beside_planning():
                 try:
-                    engine, error = self._build(values, capacity), ""
+                    engine, error = self._build(values, capacity, True), ""
                 except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
                     engine, error = None, f"{type(exc).__name__}: {exc}"
             seconds = time.perf_counter() - t0

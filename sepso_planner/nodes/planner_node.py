@@ -16,11 +16,10 @@ the one before it: stale frames are skipped, never queued.
 
 from __future__ import annotations
 
+import functools
 import gc
-import math
 from collections import deque
 
-import numpy as np
 import torch
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import OccupancyGrid, Path
@@ -43,6 +42,7 @@ from . import plan_report
 from . import planner_params as pp
 from .conversions import path_message, pose_is_finite, pose_xy, pose_yaw, stamp_tuple
 from .diagnostics import PlanStatistics, diagnostic_array
+from .engine_build import apply_values, build_engine
 from .engine_pool import Built, EnginePool
 from .map_intake import Intake, MapIntake, MapSettings
 from .markers import plan_markers
@@ -138,7 +138,8 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         try:
             self._p = values_after(self, pp.PARAMS, [])
             pp.validate(self._p)
-            self._pool = EnginePool(build_engine, apply_values, self._p, on_built=self._on_built)
+            build = functools.partial(build_engine, log=self.get_logger().warning)
+            self._pool = EnginePool(build, apply_values, self._p, on_built=self._on_built)
             self._status(NodeStatus.WARMING_UP, None, "compiling the planner")
             self._start_engines()
         except Exception as exc:  # noqa: BLE001 - a bad value or a failed build: the transition fails
@@ -600,32 +601,6 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
 
     def _publish_diagnostics(self) -> None:
         self._pub_diag.publish(diagnostic_array(self._stats, self.get_clock().now().to_msg(), self.get_fully_qualified_name()))
-
-
-def build_engine(values: dict, capacity: int) -> Planner:
-    """A warmed-up engine for parameter values ``values`` and ``capacity`` edges (runs on the pool's thread)."""
-    planner = Planner(pp.engine_config(values, capacity), pp.load_hyper(values))
-    bounds = pp.bounds(values)
-    grid = free_grid(bounds) if values["use_map"] else None  # compiles the map's check at its capacity
-    planner.warmup(Scene((), bounds, values["robot_radius"], grid=grid))  # the radius is compiled in
-    return planner
-
-
-def free_grid(bounds, cells: int = 16) -> GridMap:
-    """A free map covering ``bounds``, ``cells`` along its longer side: enough for a warm-up plan inside its rim."""
-    res = max(bounds.xmax - bounds.xmin, bounds.ymax - bounds.ymin) / cells
-    w, h = (math.ceil((hi - lo) / res - 1e-9) for lo, hi in ((bounds.xmin, bounds.xmax), (bounds.ymin, bounds.ymax)))
-    return GridMap.from_values(np.zeros(w * h, dtype=np.int8), w, h, res, (bounds.xmin, bounds.ymin, 0.0))
-
-
-def apply_values(engine: Planner, values: dict) -> None:
-    """Parameter values onto a built engine, as far as it can take them without a rebuild."""
-    config = pp.applied_config(engine.config, values)
-    if config.seed != engine.config.seed:
-        engine.reset(config.seed)
-    if config.groups == values["groups"]:  # a table for another group count waits for its engines
-        engine.hyper = pp.load_hyper(values)
-    engine.config = config
 
 
 def main(args: list[str] | None = None) -> int:

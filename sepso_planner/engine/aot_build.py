@@ -1,0 +1,90 @@
+"""Compile one engine's functions ahead of time, in a process of its own, and save them to files.
+
+A compile inside the planner node's process shares the GIL with the planning
+thread, and torch.compile holds it for stretches of up to a few hundred ms, so
+a rebuild beside planning left the node silent for that long.  This process
+plans the engine's warm-up with each of the three functions
+(:class:`~sepso_planner.engine.planner.EngineFunctions`) standing in for
+itself: at its first call it is compiled for exactly those inputs
+(:func:`~sepso_planner.engine.compiling.compile_ahead`), and afterwards the
+compiled version runs, so a second kind of call fails the build instead of
+passing unnoticed.  The saved functions load in the node in milliseconds
+(:mod:`sepso_planner.engine.engine_store`).
+
+Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR``, with
+REQUEST a pickled :class:`BuildRequest`.  It runs at a lower priority
+(:data:`NICENESS`), so a planner on the same cores keeps its turn.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from .compiling import compile_ahead
+from .config import PlannerConfig
+from .hyperparams import HyperParams
+from .planner import EAGER, EngineFunctions, Planner
+from .scene import Scene
+
+NICENESS = 10  # CPU weight about a tenth of a planning thread's on a shared core (Linux CFS)
+
+
+@dataclass(frozen=True)
+class BuildRequest:
+    """What the builder needs: the engine's configuration, a hyper-parameter set, the warm-up scene, torch's threads."""
+
+    config: PlannerConfig
+    hyper: HyperParams
+    scene: Scene
+    threads: int  # inductor's CPU code depends on the thread count it will run with
+
+
+class CompiledOnFirstCall:
+    """One engine function: compiled ahead of time for the inputs of its first call, then run compiled."""
+
+    def __init__(self, fn):
+        self.fn, self.compiled, self.seconds = fn, None, 0.0
+
+    def __call__(self, *args, **kwargs):
+        if self.compiled is None:
+            t0 = time.perf_counter()
+            self.compiled = compile_ahead(self.fn, args, kwargs)
+            self.seconds = time.perf_counter() - t0
+        return self.compiled(*args, **kwargs)
+
+
+def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
+    """Compile the engine ``request`` describes into ``out_dir`` (one ``<name>.bin`` per function); seconds each."""
+    torch.set_num_threads(request.threads)
+    recorders = EngineFunctions(*(CompiledOnFirstCall(fn) for fn in EAGER))
+    planner = Planner(request.config.with_changes(compile=False), request.hyper, functions=recorders)
+    planner.warmup(request.scene)
+    seconds = {}
+    for name, recorder in zip(EngineFunctions._fields, recorders):
+        if recorder.compiled is None:
+            raise RuntimeError(f"the warm-up never called {name}: nothing to compile for it")
+        recorder.compiled.save_compiled_function(str(out_dir / f"{name}.bin"))
+        seconds[name] = round(recorder.seconds, 3)
+    return seconds
+
+
+def main(argv: list[str] | None = None) -> int:
+    request_path, out_dir = (argv if argv is not None else sys.argv[1:])
+    os.nice(NICENESS)
+    with open(request_path, "rb") as fh:
+        request = pickle.load(fh)
+    seconds = build(request, Path(out_dir))
+    print(json.dumps({"compile_s": seconds}))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,180 @@
+"""Engines compiled ahead of time in another process, kept on disk by what they were compiled for.
+
+A compiled engine (:class:`~sepso_planner.engine.planner.EngineFunctions`)
+depends only on a few of the planner's settings: the swarm and path sizes, the
+edge and map-cell capacities, the polish's shape, prediction on or off, the
+robot radius, the device and torch's thread count.  The store keys an entry by
+those, the torch and Python versions and a digest of this package's engine
+sources, so any change to what was compiled is a new entry; AT, PI, penalty
+and prediction numbers are tensors or host-side settings and share an entry.
+
+- :meth:`EngineStore.load` gives the entry's functions, or None if there is none;
+- :meth:`EngineStore.build` makes the entry in a child process
+  (:mod:`sepso_planner.engine.aot_build`) and loads it: the calling thread
+  only waits, without the GIL, so a planner in the same process keeps planning.
+
+A loaded function checks its inputs against what it was compiled for; inputs
+it refuses (which a complete key never lets happen) are run by a compile in
+this process instead, with a warning, so a plan is never wrong, only slow.
+Entries are written to a temporary folder and renamed into place, so two
+processes building the same entry never see half of one; past
+:data:`MAX_ENTRIES` the least recently used are removed.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import pickle
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import torch
+
+from .aot_build import BuildRequest
+from .compiling import GUARD_FAILED, compile_static
+from .config import PlannerConfig
+from .hyperparams import HyperParams
+from .planner import EAGER, EngineFunctions
+from .scene import Scene
+
+MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
+BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
+# What the compiled functions are traced with: shapes, the polish's candidates and rounds, the map's samples.
+COMPILED_FIELDS = ("groups", "particles", "waypoints", "refine_rounds", "polish_group_bests", "edge_capacity",
+                   "grid_samples", "grid_capacity")
+ENGINE_SOURCES = Path(__file__).parent
+
+
+class EngineStoreError(RuntimeError):
+    """A build in the child process failed; the message ends with what it printed last."""
+
+
+def default_root() -> Path:
+    """``$XDG_CACHE_HOME/sepso_planner/engines`` (``~/.cache`` without it)."""
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "sepso_planner" / "engines"
+
+
+def compiled_config(config: PlannerConfig) -> PlannerConfig:
+    """``config`` with what the compiled functions do not depend on at its defaults.
+
+    The builder plans its warm-up with this, so it runs every iteration and the
+    polish (no time limits, polish on) whatever the node's settings are.
+    """
+    kept = {name: getattr(config, name) for name in COMPILED_FIELDS}
+    return PlannerConfig(**kept, device=str(config.torch_device()), prediction_horizon_s=1.0 if config.predicts else 0.0)
+
+
+def sources_digest() -> str:
+    """sha256 of this package's engine sources: code that changes what is compiled makes new entries."""
+    digest = hashlib.sha256()
+    for path in sorted(ENGINE_SOURCES.glob("*.py")):
+        digest.update(path.name.encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+@dataclass(frozen=True)
+class StoreKey:
+    """What an entry was compiled for; ``name`` is its folder."""
+
+    fields: tuple  # ((name, value), ...) sorted
+
+    @classmethod
+    def of(cls, config: PlannerConfig, scene: Scene, threads: int) -> "StoreKey":
+        fields = dict(compiled_config(config).as_dict(), robot_radius=scene.robot_radius, map=scene.grid is not None,
+                      threads=threads, torch=torch.__version__, python=sys.version, sources=sources_digest())
+        return cls(tuple(sorted(fields.items())))
+
+    @property
+    def name(self) -> str:
+        return hashlib.sha256(json.dumps(self.fields).encode()).hexdigest()[:24]
+
+
+class Checked:
+    """A loaded function; inputs it was not compiled for go to a compile of ``original`` in this process."""
+
+    def __init__(self, loaded, original, name: str):
+        self.loaded, self.original, self.name = loaded, original, name
+        self.fallback = None
+
+    def __call__(self, *args, **kwargs):
+        try:
+            return self.loaded(*args, **kwargs)
+        except RuntimeError as exc:
+            if not str(exc).startswith(GUARD_FAILED):
+                raise
+            reason = str(exc)
+        if self.fallback is None:
+            warnings.warn(f"the prebuilt {self.name} refused its inputs, compiling it here: {reason[:300]}",
+                          RuntimeWarning, stacklevel=2)
+            self.fallback = compile_static(self.original)
+        return self.fallback(*args, **kwargs)
+
+
+class EngineStore:
+    """Engines compiled ahead of time under ``root`` (default :func:`default_root`); see the module docstring."""
+
+    def __init__(self, root: Path | str | None = None, timeout_s: float = BUILD_TIMEOUT_S):
+        self.root = Path(root) if root else default_root()
+        self.timeout_s = timeout_s
+
+    def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
+        """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
+        folder = self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
+        if not all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields):
+            return None
+        os.utime(folder)  # recently used
+        loaded = []
+        for name, original in zip(EngineFunctions._fields, EAGER):
+            with open(folder / f"{name}.bin", "rb") as fh:
+                loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
+        return EngineFunctions(*loaded)
+
+    def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene) -> EngineFunctions:
+        """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it."""
+        threads = torch.get_num_threads()
+        key = StoreKey.of(config, scene, threads)
+        self.root.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=self.root, prefix=".building-") as tmp:
+            request = Path(tmp) / "request.pkl"
+            out = Path(tmp) / "entry"
+            out.mkdir()
+            request.write_bytes(pickle.dumps(BuildRequest(compiled_config(config), hyper, scene, threads)))
+            self._run_builder(request, out)
+            (out / "key.json").write_text(json.dumps(dict(key.fields), indent=1))
+            try:
+                out.rename(self.root / key.name)
+            except OSError:  # another process stored it first: theirs is as good
+                pass
+        self._prune()
+        functions = self.load(config, scene)
+        if functions is None:
+            raise EngineStoreError(f"the entry {key.name} was built but cannot be found under {self.root}")
+        return functions
+
+    def _run_builder(self, request: Path, out: Path) -> None:
+        cmd = [sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out)]
+        t0 = time.perf_counter()
+        try:
+            done = subprocess.run(cmd, capture_output=True, text=True, timeout=self.timeout_s, check=False)
+        except subprocess.TimeoutExpired as exc:
+            raise EngineStoreError(f"building an engine took more than {self.timeout_s:.0f} s") from exc
+        if done.returncode != 0:
+            tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
+            raise EngineStoreError(f"the engine builder exited with {done.returncode} after "
+                                   f"{time.perf_counter() - t0:.1f} s: {' | '.join(tail)}")
+
+    def _prune(self) -> None:
+        """Remove the least recently used entries past :data:`MAX_ENTRIES`."""
+        entries = sorted((p for p in self.root.iterdir() if p.is_dir() and not p.name.startswith(".")),
+                         key=lambda p: p.stat().st_mtime, reverse=True)
+        for stale in entries[MAX_ENTRIES:]:
+            shutil.rmtree(stale, ignore_errors=True)
