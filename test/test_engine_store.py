@@ -165,3 +165,13 @@ def test_a_failed_child_build_is_logged_and_the_engine_compiled_here(monkeypatch
     logged = []
     assert engine_build.prebuilt_functions(pp.defaults(), CONFIG, hyper(), WARMUP, True, logged.append) is None
     assert len(logged) == 1 and "compiling it in this process" in logged[0] and "exited with 1" in logged[0]
+
+
+def test_a_builder_whose_parent_has_ended_stops_before_compiling(tmp_path):
+    """Nobody would load what it makes (on Linux it also ends with its parent, by PR_SET_PDEATHSIG)."""
+    import subprocess
+    import sys
+
+    done = subprocess.run([sys.executable, "-m", "sepso_planner.engine.aot_build", str(tmp_path / "request.pkl"),
+                           str(tmp_path), "1"], capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and "has ended" in done.stderr and list(tmp_path.iterdir()) == []

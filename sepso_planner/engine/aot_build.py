@@ -11,16 +11,19 @@ compiled version runs, so a second kind of call fails the build instead of
 passing unnoticed.  The saved functions load in the node in milliseconds
 (:mod:`sepso_planner.engine.engine_store`).
 
-Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR``, with
-REQUEST a pickled :class:`BuildRequest`.  It runs at a lower priority
-(:data:`NICENESS`), so a planner on the same cores keeps its turn.
+Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR PARENT_PID``,
+with REQUEST a pickled :class:`BuildRequest`.  It runs at a lower priority
+(:data:`NICENESS`), so a planner on the same cores keeps its turn, and ends
+when its parent does.
 """
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import pickle
+import signal
 import sys
 import time
 from dataclasses import dataclass
@@ -35,6 +38,7 @@ from .planner import EAGER, EngineFunctions, Planner
 from .scene import Scene
 
 NICENESS = 10  # CPU weight about a tenth of a planning thread's on a shared core (Linux CFS)
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 
 @dataclass(frozen=True)
@@ -76,8 +80,17 @@ def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
     return seconds
 
 
+def die_with_parent(parent: int) -> None:
+    """End this build if the process that asked for it ends (Linux): nobody would load what it makes."""
+    if sys.platform.startswith("linux"):
+        ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGTERM)
+    if os.getppid() != parent:  # it ended before the line above
+        raise SystemExit("the process that asked for this engine has ended")
+
+
 def main(argv: list[str] | None = None) -> int:
-    request_path, out_dir = (argv if argv is not None else sys.argv[1:])
+    request_path, out_dir, parent = (argv if argv is not None else sys.argv[1:])
+    die_with_parent(int(parent))
     os.nice(NICENESS)
     with open(request_path, "rb") as fh:
         request = pickle.load(fh)

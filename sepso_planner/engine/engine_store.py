@@ -161,7 +161,7 @@ class EngineStore:
         return functions
 
     def _run_builder(self, request: Path, out: Path) -> None:
-        cmd = [sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out)]
+        cmd = [sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())]
         t0 = time.perf_counter()
         try:
             done = subprocess.run(cmd, capture_output=True, text=True, timeout=self.timeout_s, check=False)
