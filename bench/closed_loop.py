@@ -79,6 +79,7 @@ class LoopSettings:
     # 21.2 s; 0 collided once (README).
     spread: float = 0.02
     time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
+    weight: float = PlannerConfig.prediction_weight  # α_p of the prediction penalty, metres
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
@@ -229,9 +230,10 @@ def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopS
     if world != "random":
         grid = scenario_io.load(world).grid  # the capacity depends on the map's size only
         return node_engine(grid, device, compile_, prediction_horizon_s=horizon, robot_speed=s.speed,
-                           prediction_spread=s.spread)
+                           prediction_spread=s.spread, prediction_weight=s.weight)
     cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=edge_capacity, prediction_horizon_s=horizon,
-                        robot_speed=s.speed, prediction_spread=s.spread, time_budget_s=s.time_budget)
+                        robot_speed=s.speed, prediction_spread=s.spread, time_budget_s=s.time_budget,
+                        prediction_weight=s.weight)
     return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
 
 
@@ -330,6 +332,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help=f"prediction and sweep horizon in seconds (default {LoopSettings.horizon})")
     p.add_argument("--spread", type=float, default=None,
                    help=f"prediction clearance growth in m/s (default {LoopSettings.spread}, {MAP_LOOP.spread} on a map)")
+    p.add_argument("--weight", type=float, default=LoopSettings.weight,
+                   help=f"weight of the prediction penalty, metres (default {LoopSettings.weight})")
     p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
                    help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
                         f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")
@@ -350,8 +354,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error("the peers plan the random world only (on a map the visibility graph takes seconds a plan)")
     if not 0.0 < args.horizon <= 600.0 or not 0.0 <= (args.spread or 0.0) <= 100.0 or args.max_frames < 0:
         p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
-    if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0:
-        p.error("--time-scale must be in [0, 1000] and --time-budget in [0, 3600] seconds")
+    if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0 or not 0.0 <= args.weight <= 1e6:
+        p.error("--time-scale must be in [0, 1000], --time-budget in [0, 3600] seconds and --weight in [0, 1e6] m")
     return args
 
 
@@ -360,7 +364,7 @@ def world_settings(world: str, args) -> LoopSettings:
     base = LoopSettings() if world == "random" else MAP_LOOP
     spread = base.spread if args.spread is None else args.spread
     return replace(base, horizon=args.horizon, spread=spread, time_scale=args.time_scale, time_budget=args.time_budget,
-                   max_frames=args.max_frames or base.max_frames)
+                   weight=args.weight, max_frames=args.max_frames or base.max_frames)
 
 
 def main(argv=None) -> int:
