@@ -131,7 +131,10 @@ class EngineStore:
         folder = self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
         if not all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields):
             return None
-        os.utime(folder)  # recently used
+        try:
+            os.utime(folder)  # recently used
+        except OSError:  # a store shared read-only: it is not pruned from here anyway
+            pass
         loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
             with open(folder / f"{name}.bin", "rb") as fh:
