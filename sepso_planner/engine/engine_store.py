@@ -23,6 +23,7 @@ processes building the same entry never see half of one; past
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -73,8 +74,13 @@ def compiled_config(config: PlannerConfig) -> PlannerConfig:
     return PlannerConfig(**kept, device=str(config.torch_device()), prediction_horizon_s=1.0 if config.predicts else 0.0)
 
 
+@functools.cache
 def sources_digest() -> str:
-    """sha256 of this package's engine sources: code that changes what is compiled makes new entries."""
+    """sha256 of this package's engine sources: code that changes what is compiled makes new entries.
+
+    Read once per process, as the code in use is what was imported: a build
+    and the load after it then agree even if the files change between them.
+    """
     digest = hashlib.sha256()
     for path in sorted(ENGINE_SOURCES.glob("*.py")):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
