@@ -243,7 +243,8 @@ def run(args) -> list[dict]:
     domain = processes.unique_domain_id()
     os.environ.update(processes.node_environment(domain))
     overrides = {"sim": {"scenario": "paper", "rate_hz": args.frame_rate, "time_scale": 10.0, "lockstep": False},
-                 "planner": {"device": args.device, "compile": not args.no_compile, "publish_markers": False}}
+                 "planner": {"device": args.device, "compile": not args.no_compile, "publish_markers": False,
+                             "prebuilt_engines": not args.no_prebuilt}}
     params = processes.write_params_file(args.out / "params.yaml", overrides)
     rclpy.init(args=[])
     watcher = Watcher()
@@ -303,6 +304,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--frame-rate", type=float, default=30.0, help="sim frames per second (default 30)")
     p.add_argument("--device", default="auto")
     p.add_argument("--no-compile", action="store_true")
+    p.add_argument("--no-prebuilt", action="store_true",
+                   help="the planner compiles rebuilds in its own process (prebuilt_engines: false)")
     p.add_argument("--startup-timeout", type=float, default=900.0, help="for the start-up compile (default 900 s)")
     p.add_argument("--out", type=Path, default=Path("bench/out/robustness"))
     p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")
