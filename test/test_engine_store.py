@@ -58,11 +58,13 @@ def test_an_engine_built_in_a_child_process_plans_exactly_as_one_compiled_here(b
     assert all(f.fallback is None for f in functions)  # every call was one the child compiled for
 
 
-def test_a_stored_engine_loads_in_a_fraction_of_its_build(built):
+def test_a_stored_engine_loads_in_a_fraction_of_its_build_and_once_per_process(built):
     store, _, build_s = built
     t0 = time.perf_counter()
     assert store.load(CONFIG, WARMUP) is not None
     assert time.perf_counter() - t0 < build_s / 10
+    # once per process: every rebuild of this engine shares the kernels already in memory
+    assert EngineStore(store.root).load(CONFIG, WARMUP) is store.load(CONFIG.with_changes(alpha=0.5), WARMUP)
     entries = [p for p in store.root.iterdir() if not p.name.startswith(".")]
     assert len(entries) == 1 and (entries[0] / "key.json").is_file()  # and no half-built folder is left behind
     assert not any(p.name.startswith(".building-") for p in store.root.iterdir())

@@ -52,6 +52,7 @@ BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes abou
 COMPILED_FIELDS = ("groups", "particles", "waypoints", "refine_rounds", "polish_group_bests", "edge_capacity",
                    "grid_samples", "grid_capacity")
 ENGINE_SOURCES = Path(__file__).parent
+UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
 
 
 class EngineStoreError(RuntimeError):
@@ -82,7 +83,7 @@ def sources_digest() -> str:
     and the load after it then agree even if the files change between them.
     """
     digest = hashlib.sha256()
-    for path in sorted(ENGINE_SOURCES.glob("*.py")):
+    for path in sorted(p for p in ENGINE_SOURCES.glob("*.py") if p.name not in UNCOMPILED_SOURCES):
         digest.update(path.name.encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()
 
@@ -125,8 +126,17 @@ class Checked:
         return self.fallback(*args, **kwargs)
 
 
+_LOADED: dict[Path, EngineFunctions] = {}  # entry folder -> its functions, loaded once per process
+
+
 class EngineStore:
-    """Engines compiled ahead of time under ``root`` (default :func:`default_root`); see the module docstring."""
+    """Engines compiled ahead of time under ``root`` (default :func:`default_root`); see the module docstring.
+
+    An entry is loaded once per process and its functions shared by every
+    engine built from it (they hold no state of a plan): each load keeps its
+    kernels in memory for the life of the process, so loading again on every
+    rebuild would grow the node by megabytes a build.
+    """
 
     def __init__(self, root: Path | str | None = None, timeout_s: float = BUILD_TIMEOUT_S):
         self.root = Path(root) if root else default_root()
@@ -135,6 +145,8 @@ class EngineStore:
     def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
         """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
         folder = self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
+        if folder in _LOADED:
+            return _LOADED[folder]
         if not all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields):
             return None
         try:
@@ -145,7 +157,8 @@ class EngineStore:
         for name, original in zip(EngineFunctions._fields, EAGER):
             with open(folder / f"{name}.bin", "rb") as fh:
                 loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
-        return EngineFunctions(*loaded)
+        _LOADED[folder] = EngineFunctions(*loaded)
+        return _LOADED[folder]
 
     def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene) -> EngineFunctions:
         """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it."""
