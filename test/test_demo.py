@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import pytest
 from PIL import Image
 
 
@@ -24,6 +25,8 @@ def test_a_short_demo_prints_frames_and_a_summary_and_writes_pictures(tmp_path):
     assert gif.n_frames == 5
     frames = json.loads((out / "frames.json").read_text())
     assert len(frames) == 5 and frames[0]["status"]["status"] == "OK"
+    # the sim's own first frames, not those after the recorder happened to be matched
+    assert [f["start"] for f in frames[:2]] == [pytest.approx([0.2, 0.2]), pytest.approx([0.2, 0.17])]
     assert_bag_has_every_topic(out / "run.mcap")
 
 

@@ -71,8 +71,14 @@ def node_overrides(args, scenario) -> dict[str, dict]:
     }
 
 
-def record_run(args, nodes, radius: float, walls=None) -> tuple[list, float]:
-    """Spin a recorder (and the bag) until ``args.frames`` frames are planned (or time is up); a line per frame."""
+def record_run(args, params: Path, domain: int, radius: float, walls=None) -> tuple[list, float, dict]:
+    """Start the nodes and spin a recorder (and the bag) until ``args.frames`` frames are planned (or time is
+    up), a line per frame; the records, the wall time and the nodes' exit codes.
+
+    The recorder joins the graph before the nodes start: the sim holds its first frame only until the
+    planner answers it, and a planner whose engines load from the store answers within seconds, sooner
+    than a recorder that joined after it would have been matched (it then saw frames from about 30 on).
+    """
     from rclpy.executors import SingleThreadedExecutor
 
     from .recorder import FrameRecorder
@@ -88,19 +94,8 @@ def record_run(args, nodes, radius: float, walls=None) -> tuple[list, float]:
         bag = BagRecorder(args.out / "run.mcap")
         executor.add_node(bag)
     try:
-        deadline = time.monotonic() + args.startup_timeout
-        while not recorder.ready:
-            executor.spin_once(timeout_sec=0.1)
-            if nodes.failed() or time.monotonic() > deadline:
-                raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
-        notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
-        print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
-        t0 = time.monotonic()
-        while len(recorder.completed) < args.frames and not nodes.failed():
-            executor.spin_once(timeout_sec=0.1)
-            if args.seconds and time.monotonic() - t0 > args.seconds:
-                break
-        wall = time.monotonic() - t0
+        with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
+            return _spin_until_done(args, executor, recorder, nodes)
     finally:
         for node in (recorder, bag):
             if node is not None:
@@ -109,7 +104,24 @@ def record_run(args, nodes, radius: float, walls=None) -> tuple[list, float]:
         if bag is not None:
             bag.close()
             print(f"wrote {bag.path} ({bag.count} messages)")
-    return sorted(recorder.completed, key=lambda r: r.stamp)[: args.frames], wall
+
+
+def _spin_until_done(args, executor, recorder, nodes) -> tuple[list, float, dict]:
+    """Wait for the planner to be ready, record ``args.frames`` frames, stop the nodes."""
+    deadline = time.monotonic() + args.startup_timeout
+    while not recorder.ready:
+        executor.spin_once(timeout_sec=0.1)
+        if nodes.failed() or time.monotonic() > deadline:
+            raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
+    notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
+    print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
+    t0 = time.monotonic()
+    while len(recorder.completed) < args.frames and not nodes.failed():
+        executor.spin_once(timeout_sec=0.1)
+        if args.seconds and time.monotonic() - t0 > args.seconds:
+            break
+    wall = time.monotonic() - t0
+    return sorted(recorder.completed, key=lambda r: r.stamp)[: args.frames], wall, nodes.stop()
 
 
 def write_outputs(args, records, bounds, grid=None) -> None:
@@ -145,9 +157,7 @@ def main(argv=None) -> int:
 
     rclpy.init(args=[])
     try:
-        with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
-            records, wall = record_run(args, nodes, radius, walls)
-            codes = nodes.stop()
+        records, wall, codes = record_run(args, params, domain, radius, walls)
     except (KeyboardInterrupt, RuntimeError) as exc:
         print(f"demo: stopped: {exc}", file=sys.stderr)
         return 1
