@@ -18,6 +18,10 @@ import torch
 DEVICES = ("auto", "cpu", "cuda")
 MAP_WAYPOINTS = 16  # W on a map: a path through a building bends more often than one across the paper's 3.66 m
 ROBOT_RADIUS_M = 0.08  # the node's default clearance: a 5 cm robot with a 3 cm margin
+# The fields the compiled functions are traced with (shapes, the polish's candidates and rounds, the map's
+# samples): a new value is a new compiled engine.  So are the device and prediction switched on or off.
+COMPILED_FIELDS = ("groups", "particles", "waypoints", "refine_rounds", "polish_group_bests", "edge_capacity",
+                   "grid_samples", "grid_capacity")
 
 
 @dataclass(frozen=True)

@@ -41,16 +41,13 @@ import torch
 
 from .aot_build import BuildRequest
 from .compiling import GUARD_FAILED, compile_static
-from .config import PlannerConfig
+from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
 from .planner import EAGER, EngineFunctions
 from .scene import Scene
 
 MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
 BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
-# What the compiled functions are traced with: shapes, the polish's candidates and rounds, the map's samples.
-COMPILED_FIELDS = ("groups", "particles", "waypoints", "refine_rounds", "polish_group_bests", "edge_capacity",
-                   "grid_samples", "grid_capacity")
 ENGINE_SOURCES = Path(__file__).parent
 UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
 

@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 
 from sepso_planner.engine import hyperparams
-from sepso_planner.engine.config import ROBOT_RADIUS_M, PlannerConfig
+from sepso_planner.engine.config import COMPILED_FIELDS, ROBOT_RADIUS_M, PlannerConfig
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.scene import Bounds
 
@@ -76,7 +76,6 @@ PARAMS = (
 # switching prediction on or off; every other parameter applies to the engines in use.
 COMPILED = ("groups", "particles", "waypoints", "device", "compile", "refine_rounds", "polish_group_bests")
 REBUILD = set(COMPILED) | {"edge_capacities", "robot_radius", "use_map", "map_cell_capacity", "map_samples"}
-COMPILED_MAP = ("grid_samples", "grid_capacity")  # their engine-config names
 MAP_INTAKE = {"frame_id", "map_occupied_threshold", "map_unknown_is_occupied", "use_map"}  # the map is read again
 MAX_CAPACITY = 1 << 20
 
@@ -99,7 +98,7 @@ def ladder(values: dict) -> list[int]:
 
 def applied_config(engine: PlannerConfig, values: dict) -> PlannerConfig:
     """``values`` as a config for an engine already built as ``engine``: its compiled settings stay."""
-    keep = {name: getattr(engine, name) for name in COMPILED + COMPILED_MAP}
+    keep = {name: getattr(engine, name) for name in (*COMPILED_FIELDS, "device", "compile")}
     if engine.predicts != (values["prediction_horizon_s"] > 0):  # on/off changes the compiled step
         keep["prediction_horizon_s"] = engine.prediction_horizon_s
     return engine_config(values, engine.edge_capacity).with_changes(**keep)
