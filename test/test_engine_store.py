@@ -177,3 +177,15 @@ def test_a_builder_whose_parent_has_ended_stops_before_compiling(tmp_path):
     done = subprocess.run([sys.executable, "-m", "sepso_planner.engine.aot_build", str(tmp_path / "request.pkl"),
                            str(tmp_path), "1"], capture_output=True, text=True, timeout=120)
     assert done.returncode != 0 and "has ended" in done.stderr and list(tmp_path.iterdir()) == []
+
+
+def test_a_builder_runs_at_its_lower_priority_from_its_first_instruction():
+    """Before it imports torch (some 3 s of CPU), not only once it has: the planner beside it keeps its turn."""
+    import subprocess
+    import sys
+
+    from sepso_planner.engine.aot_build import NICENESS, niced
+
+    probe = niced([sys.executable, "-S", "-c", "import os; print(os.nice(0))"])
+    done = subprocess.run(probe, capture_output=True, text=True, timeout=60, check=True)
+    assert int(done.stdout) >= min(19, os.nice(0) + NICENESS)

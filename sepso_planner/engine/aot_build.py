@@ -14,7 +14,9 @@ passing unnoticed.  The saved functions load in the node in milliseconds
 Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR PARENT_PID``,
 with REQUEST a pickled :class:`BuildRequest`.  It runs at a lower priority
 (:data:`NICENESS`), so a planner on the same cores keeps its turn, and ends
-when its parent does.
+when its parent does.  :func:`niced` starts it at that priority: set from
+inside, it would come only after importing torch, some 3 s of CPU at the
+planner's own priority.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import ctypes
 import json
 import os
 import pickle
+import shutil
 import signal
 import sys
 import time
@@ -88,10 +91,21 @@ def die_with_parent(parent: int) -> None:
         raise SystemExit("the process that asked for this engine has ended")
 
 
+def niced(cmd: list[str]) -> list[str]:
+    """``cmd`` run :data:`NICENESS` steps below this process's priority from its first instruction (``nice``, where there is one)."""
+    tool = shutil.which("nice")
+    return [tool, "-n", str(NICENESS), *cmd] if tool else cmd
+
+
+def lower_priority() -> None:
+    """At least :data:`NICENESS` (a build started without :func:`niced` lowers itself here)."""
+    os.nice(max(0, NICENESS - os.nice(0)))
+
+
 def main(argv: list[str] | None = None) -> int:
     request_path, out_dir, parent = (argv if argv is not None else sys.argv[1:])
     die_with_parent(int(parent))
-    os.nice(NICENESS)
+    lower_priority()
     with open(request_path, "rb") as fh:
         request = pickle.load(fh)
     seconds = build(request, Path(out_dir))

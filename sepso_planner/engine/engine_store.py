@@ -39,7 +39,7 @@ from pathlib import Path
 
 import torch
 
-from .aot_build import BuildRequest
+from .aot_build import BuildRequest, niced
 from .compiling import GUARD_FAILED, compile_static
 from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
@@ -180,7 +180,7 @@ class EngineStore:
         return functions
 
     def _run_builder(self, request: Path, out: Path) -> None:
-        cmd = [sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())]
+        cmd = niced([sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())])
         t0 = time.perf_counter()
         try:
             done = subprocess.run(cmd, capture_output=True, text=True, timeout=self.timeout_s, check=False)
