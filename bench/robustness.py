@@ -207,7 +207,13 @@ class Watcher:
 
 def longest_silence_s(frames: list[tuple[int, int]], events, t0: float, t1: float) -> float:
     """Over the sim frames stamped in [t0, t1): the longest wait from a frame to the node's next output,
-    less the plan time of the plan that output belongs to (wall-clock seconds)."""
+    less the plan time of the plan that output belongs to (wall-clock seconds).
+
+    ``events`` come in the order the watcher's callbacks ran, which is not the
+    order they arrived in (plans and statuses are two subscriptions; up to
+    70 ms apart under load), so they are put in arrival order first.
+    """
+    events = sorted(events, key=lambda e: e[0])
     plan_s = {stamp: doc["plan_time_ms"] / 1e3 for _, _, stamp, doc in events if doc is not None and "plan_time_ms" in doc}
     times = [e[0] for e in events]
     longest = 0.0
@@ -248,7 +254,7 @@ def run(args) -> list[dict]:
     params = processes.write_params_file(args.out / "params.yaml", overrides)
     rclpy.init(args=[])
     watcher = Watcher()
-    rows = []
+    rows, windows = [], []
     try:
         with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
             pid = nodes.procs["planner"].pid
@@ -268,6 +274,7 @@ def run(args) -> list[dict]:
                 t0 = time.time()
                 watcher.spin_for(args.seconds)
                 t1 = time.time()
+                windows.append((phase, t0, t1))
                 if attacker is not None:
                     attacker.wait(timeout=30)
                 alive = nodes.procs["planner"].poll() is None
@@ -279,11 +286,19 @@ def run(args) -> list[dict]:
                     break
                 watcher.spin_for(2.0)  # the tail of the phase, not counted in the next one
     finally:
+        write_events(args.out / "events.json", watcher, windows)
         watcher.node.destroy_node()
         rclpy.try_shutdown()
     for row in rows:
         row["rss_mb_start"] = rss_start
     return rows
+
+
+def write_events(path: Path, watcher: Watcher, windows: list[tuple[str, float, float]]) -> None:
+    """Every plan and status the watcher saw, the sim's frame stamps and each phase's window, as JSON: to find what
+    made a silence."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text(json.dumps({"phases": windows, "frames": watcher.frames, "events": watcher.events}))
 
 
 HEADER = (f"{'phase':<10} {'plans/s':>8} {'plan ms':>8} {'silence ms':>11} {'refusals':>9} {'RSS MiB':>8} {'vs start':>9} {'alive':>6}  "

@@ -341,6 +341,33 @@ def test_a_clock_reset_is_not_stale(graph):
     assert status["status"] == "OK"
 
 
+def test_a_frame_a_newer_one_overtakes_is_answered_skipped_not_left_silent():
+    """Newest frame wins, and the frames it wins over are told so: waiting for their poses, or queued behind it."""
+    g = Graph()
+    g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("sync_timeout_s", value=5.0)]))
+    client = g.add(Client(context=g.context))
+    try:
+        assert g.spin_until(client.connected, timeout=10.0)
+        send_and_wait(g, client)  # the poses now stream with the frames
+        waiting = (client._sec + 1, 0)  # its obstacles alone: it waits for its start and goal
+        client._sec += 1
+        client.obstacles.publish(String(data=sepso_msgs_json.encode(
+            sepso_msgs_json.from_obstacles((BOX,), sepso_msgs_json.Stamp(*waiting), "map"))))
+        g.spin_for(0.3)
+        assert client.final_status(waiting) is None
+        newer, status = send_and_wait(g, client)
+        assert status["status"] == "OK"
+        skipped = client.final_status(waiting)
+        assert skipped["status"] == "SKIPPED" and str(newer) in skipped["message"]
+        queued = client.send()  # two frames at once: the first is read from the queue behind the second
+        last, status = send_and_wait(g, client)
+        assert status["status"] == "OK"
+        assert g.spin_until(lambda: client.final_status(queued) is not None, timeout=5.0)
+        assert client.final_status(queued)["status"] == "SKIPPED"
+    finally:
+        g.close()
+
+
 # -- heavy scenes: engines are built off the executor ----------------------------
 
 

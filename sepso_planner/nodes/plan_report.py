@@ -39,6 +39,7 @@ class NodeStatus(enum.IntEnum):
     MAP_READY = 25  # a map was taken in and is used from the next frame on (intake_ms, cells)
     BAD_MAP = 26  # a map was refused (the message names the field); the last good one stays in use
     NO_MAP = 27  # use_map is on and no map has been taken in yet: the frame waits and is planned once one is
+    SKIPPED = 28  # a good frame not planned: a newer one came before its turn (the newest frame wins)
 
 
 def _finite_or_none(value: float) -> float | None:
@@ -85,8 +86,8 @@ def parse(text: str) -> dict:
 
 
 def is_final(doc: dict) -> bool:
-    """Whether the document closes a frame (a plan was made or refused), not a life-cycle or map notice."""
-    return doc["code"] < NodeStatus.WARMING_UP or doc["code"] == NodeStatus.NO_MAP
+    """Whether the document closes a frame (a plan was made, refused or skipped), not a life-cycle or map notice."""
+    return doc["code"] < NodeStatus.WARMING_UP or doc["code"] in (NodeStatus.NO_MAP, NodeStatus.SKIPPED)
 
 
 def awaits_map(doc: dict) -> bool:

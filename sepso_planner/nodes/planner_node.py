@@ -350,20 +350,27 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         The queue is deeper than one so that a flood of bad documents cannot
         push a good frame out before it is read; reading them all here keeps
         the newest-frame-wins rule (older good frames are skipped, not planned).
+        Planning per frame, each skipped frame is answered ``SKIPPED``, and so is
+        a frame still waiting for its start and goal when a newer one comes.
         """
-        newest = None
-        for text in (msg.data, *(m.data for m in _queued(self._obstacles_sub))):
-            array = self._decoded(text)
-            if array is not None:
-                newest = array
-        if newest is None:
+        good = [array for text in (msg.data, *(m.data for m in _queued(self._obstacles_sub)))
+                if (array := self._decoded(text)) is not None]
+        if not good:
             return
+        newest = good[-1]
         header = _ros_header(newest)
         stamp = self._newest = stamp_tuple(header.stamp)
         self._scene_msg, self._scene = newest, None
-        if self._p["plan_rate_hz"] == 0.0 and stamp != self._answered:
-            self._pending = header
-            self._try_plan()
+        if self._p["plan_rate_hz"] == 0.0:
+            skipped = [stamp_tuple(a.header.stamp) for a in good[:-1]]
+            if self._pending is not None:
+                skipped.insert(0, stamp_tuple(self._pending.stamp))
+            for frame in dict.fromkeys(f for f in skipped if f != stamp):
+                self._status(NodeStatus.SKIPPED, frame, f"not planned: the frame stamped {stamp} came before its turn")
+            self._pending = None
+            if stamp != self._answered:
+                self._pending = header
+                self._try_plan()
 
     def _decoded(self, text: str):
         """The obstacle array in ``text`` if it is good and not stale; else None, with the refusal on plan_status."""

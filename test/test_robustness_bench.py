@@ -1,0 +1,27 @@
+"""robustness's silence: from each sim frame to the node's next output in arrival order, less that output's plan time."""
+
+import robustness
+
+
+def status(plan_ms=None, code=0):
+    doc = {"code": code, "status": "OK" if code == 0 else "SKIPPED"}
+    return doc if plan_ms is None else {**doc, "plan_time_ms": plan_ms}
+
+
+def test_the_silence_is_counted_in_arrival_order_not_callback_order():
+    """A plan seen late by the watcher's executor still ended the silence when it arrived."""
+    frames = [(10, 0)]
+    events = [  # (arrival s, kind, stamp, doc), as the callbacks appended them: the status first
+        (9.990, "plan", (9, 966_000_000), None),
+        (10.060, "status", (10, 0), status(plan_ms=15.0)),
+        (10.020, "plan", (10, 0), None),
+    ]
+    assert abs(robustness.longest_silence_s(frames, events, 9.0, 11.0) - 0.005) < 1e-9
+
+
+def test_a_frame_answered_skipped_is_not_silent_and_one_never_answered_is():
+    """A SKIPPED status is an output; a frame with no output before the phase ends is silent until then."""
+    events = [(10.004, "status", (10, 0), status(code=28)), (10.050, "plan", (10, 33_000_000), None),
+              (10.051, "status", (10, 33_000_000), status(plan_ms=15.0))]
+    assert abs(robustness.longest_silence_s([(10, 0)], events, 9.0, 11.0) - 0.004) < 1e-9
+    assert abs(robustness.longest_silence_s([(10, 900_000_000)], events, 9.0, 11.0) - 0.1) < 1e-6
