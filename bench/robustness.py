@@ -19,7 +19,8 @@ watches the planner's ``plan`` and ``plan_status``.  Phases:
 - ``recovered``: nothing again, to see the rate and memory come back.
 
 Per phase it prints the plans per second of the sim's frames (the attacker's
-heavy frames carry a marked stamp and are not counted), the mean plan time,
+heavy frames carry a marked stamp and are not counted), the sim's frames
+answered per second (a plan, a refusal or ``SKIPPED``), the mean plan time,
 the longest silence beyond the plan time (for each sim frame, the wait from
 its stamp to the planner's next output of any kind, plan or status, less the
 plan time of the plan that output belongs to: the node may be busy planning,
@@ -230,15 +231,24 @@ def longest_silence_s(frames: list[tuple[int, int]], events, t0: float, t1: floa
     return longest
 
 
+def answered_per_s(frames: list[tuple[int, int]], events, t0: float, t1: float) -> float:
+    """Sim frames stamped in [t0, t1) that got a final answer (a plan's status, a refusal, SKIPPED), per second."""
+    from sepso_planner.nodes import plan_report
+
+    closed = {stamp for _, _, stamp, doc in events if doc is not None and stamp is not None and plan_report.is_final(doc)}
+    return sum(1 for f in frames if t0 <= f[0] + f[1] * 1e-9 < t1 and f in closed) / (t1 - t0)
+
+
 def phase_figures(events, frames, t0: float, t1: float) -> dict:
-    """Plans per second of the sim's frames, plan time, silence and refusals in [t0, t1) (wall clock)."""
+    """Plans per second of the sim's frames, frames answered, plan time, silence and refusals in [t0, t1) (wall clock)."""
     window = [e for e in events if t0 <= e[0] < t1]
     plans = [e for e in window if e[1] == "plan" and e[2][1] % 1000 != MARK]
     longest = longest_silence_s(frames, events, t0, t1)
     refused = sum(1 for *_, doc in window if doc is not None and doc["code"] < 20 and doc["status"] != "OK")
     outcomes = Counter(doc["status"] for *_, doc in window if doc is not None)
     plan_ms = [doc["plan_time_ms"] for *_, doc in window if doc is not None and "plan_time_ms" in doc]
-    return {"plans_per_s": len(plans) / (t1 - t0), "longest_silence_ms": 1e3 * longest, "refusals": refused,
+    return {"plans_per_s": len(plans) / (t1 - t0), "answered_per_s": answered_per_s(frames, events, t0, t1),
+            "longest_silence_ms": 1e3 * longest, "refusals": refused,
             "plan_ms_mean": sum(plan_ms) / len(plan_ms) if plan_ms else float("nan"),
             "statuses": dict(outcomes.most_common())}
 
@@ -275,8 +285,10 @@ def run(args) -> list[dict]:
                 watcher.spin_for(args.seconds)
                 t1 = time.time()
                 windows.append((phase, t0, t1))
-                if attacker is not None:
-                    attacker.wait(timeout=30)
+                if attacker is not None:  # spun meanwhile: a watcher that stops reading loses what its queue cannot hold
+                    deadline = time.monotonic() + 30.0
+                    while attacker.poll() is None and time.monotonic() < deadline:
+                        watcher.spin_for(0.05)
                 alive = nodes.procs["planner"].poll() is None
                 row = {"phase": phase, **phase_figures(watcher.events, watcher.frames, t0, t1),
                        "rss_mb": rss_mb(pid) if alive else float("nan"), "alive": alive}
@@ -301,12 +313,12 @@ def write_events(path: Path, watcher: Watcher, windows: list[tuple[str, float, f
     path.write_text(json.dumps({"phases": windows, "frames": watcher.frames, "events": watcher.events}))
 
 
-HEADER = (f"{'phase':<10} {'plans/s':>8} {'plan ms':>8} {'silence ms':>11} {'refusals':>9} {'RSS MiB':>8} {'vs start':>9} {'alive':>6}  "
+HEADER = (f"{'phase':<10} {'plans/s':>8} {'answered/s':>10} {'plan ms':>8} {'silence ms':>11} {'refusals':>9} {'RSS MiB':>8} {'vs start':>9} {'alive':>6}  "
           "most frequent statuses")
 
 
 def format_row(row: dict, rss_start: float) -> str:
-    return (f"{row['phase']:<10} {row['plans_per_s']:8.1f} {row['plan_ms_mean']:8.1f} {row['longest_silence_ms']:11.1f} {row['refusals']:9d} "
+    return (f"{row['phase']:<10} {row['plans_per_s']:8.1f} {row['answered_per_s']:10.1f} {row['plan_ms_mean']:8.1f} {row['longest_silence_ms']:11.1f} {row['refusals']:9d} "
             f"{row['rss_mb']:8.1f} {row['rss_mb'] - rss_start:+9.1f} {str(row['alive']):>6}  "
             + ", ".join(f"{k} {v}" for k, v in list(row["statuses"].items())[:4]))
 

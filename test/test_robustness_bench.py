@@ -25,3 +25,12 @@ def test_a_frame_answered_skipped_is_not_silent_and_one_never_answered_is():
               (10.051, "status", (10, 33_000_000), status(plan_ms=15.0))]
     assert abs(robustness.longest_silence_s([(10, 0)], events, 9.0, 11.0) - 0.004) < 1e-9
     assert abs(robustness.longest_silence_s([(10, 900_000_000)], events, 9.0, 11.0) - 0.1) < 1e-6
+
+
+def test_frames_answered_count_every_final_answer_of_a_sim_frame_once():
+    """A plan's status, a refusal and SKIPPED close a frame; a life-cycle notice does not."""
+    frames = [(10, 0), (10, 500_000_000), (11, 0)]
+    events = [(10.02, "plan", (10, 0), None), (10.021, "status", (10, 0), status(plan_ms=12.0)),
+              (10.51, "status", (10, 500_000_000), status(code=28)),
+              (11.01, "status", None, {"code": 22, "status": "ENGINE_BUILT"})]
+    assert robustness.answered_per_s(frames, events, 10.0, 12.0) == 1.0
