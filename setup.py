@@ -15,6 +15,7 @@ CONSOLE_SCRIPTS = [
     'sim = sepso_planner.nodes.sim_node:main',
     'demo = sepso_planner.demo.cli:main',
     'evolve = sepso_planner.evolver.cli:main',
+    'prebuild = sepso_planner.nodes.prebuild:main',
 ]
 
 # Folders installed verbatim under share/<package>/, sub-folders kept.

@@ -189,3 +189,12 @@ def test_a_builder_runs_at_its_lower_priority_from_its_first_instruction():
     probe = niced([sys.executable, "-S", "-c", "import os; print(os.nice(0))"])
     done = subprocess.run(probe, capture_output=True, text=True, timeout=60, check=True)
     assert int(done.stdout) >= min(19, os.nice(0) + NICENESS)
+
+
+def test_an_engine_compiled_at_start_up_for_want_of_a_stored_one_says_how_to_store_it(monkeypatch):
+    monkeypatch.setattr(engine_build, "EngineStore", FakeStore)
+    monkeypatch.setattr(FakeStore, "calls", [])
+    monkeypatch.setattr(FakeStore, "stored", False)
+    logged = []
+    assert engine_build.prebuilt_functions(pp.defaults(), CONFIG, hyper(), WARMUP, False, logged.append) is None
+    assert len(logged) == 1 and "no stored engine for 32 edges" in logged[0] and "prebuild" in logged[0]

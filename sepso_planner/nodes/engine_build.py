@@ -49,6 +49,9 @@ def prebuilt_functions(values: dict, config: PlannerConfig, hyper: HyperParams, 
         return None
     store = EngineStore(values["engine_store_dir"] or None)
     functions = store.load(config, scene)
+    if functions is None and not beside_planning and log is not None:
+        log(f"no stored engine for {config.edge_capacity} edges: compiling it in this process "
+            f"(`prebuild` with the same parameters stores it ahead)")
     if functions is not None or not beside_planning:
         return functions
     try:
