@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import sys
 import threading
 import time
+from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
@@ -177,3 +180,32 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
         time.sleep(0.01)
     assert reports and seen[1][0] == 1 and seen[1][1] <= 0.0005
     assert (inductor_config.compile_threads, sys.getswitchinterval()) == before
+
+
+def test_each_build_on_the_worker_hands_the_memory_its_warm_up_freed_back(builds, monkeypatch):
+    """Before the node hears of it: the params storm's RSS came back to within about 1 MiB with it, not 8."""
+    from sepso_planner.nodes import engine_pool
+
+    trims = []
+    monkeypatch.setattr(engine_pool, "return_freed_memory", lambda: trims.append(len(builds.reports)))
+    builds.release.set()
+    pool = pool_with(builds, (32, 256))
+    pool.rebuild({"particles": 20})
+    builds.wait_reports(2)
+    assert trims == [0, 1]
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc_trim")
+def test_freed_memory_goes_back_to_the_system():
+    """Freed heap that the allocator keeps (it cannot shrink past live blocks) leaves the resident set."""
+    from sepso_planner.nodes.engine_pool import return_freed_memory
+
+    def rss_mib():
+        return int(Path("/proc/self/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+    chunks = [bytearray(b"x") * (16 * 1024) for _ in range(4096)]  # 64 MiB on the heap
+    kept = [bytearray(b"y") * 100 for _ in range(4096)]
+    del chunks
+    before = rss_mib()
+    return_freed_memory()
+    assert before - rss_mib() > 32 and len(kept) == 4096

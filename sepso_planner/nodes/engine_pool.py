@@ -30,6 +30,7 @@ No rclpy here: the node passes the build function and the wake-up callback.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import queue
 import sys
 import threading
@@ -53,6 +54,10 @@ BUILD_SWITCH_INTERVAL_S = 0.0005
 # engine, a new particle count, heap frozen as the node's, 2-core CPU): longest gap 98-243 ms
 # (four builds) with the pool against 92-101 ms (four builds) without, builds 11.6-16.0 s either way.
 BUILD_COMPILE_THREADS = 1
+
+# glibc's malloc_trim, where there is one: a build's warm-up frees megabytes that the heap keeps (params storm,
+# warm store: +8.1 MiB after one particle count's three engines loaded, +1.1 MiB once trimmed).
+_MALLOC_TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None) if sys.platform.startswith("linux") else None
 
 Build = Callable[[dict, int, bool], Planner]  # (parameter values, edge capacity, beside planning) -> a warmed-up engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
@@ -219,8 +224,18 @@ class EnginePool:
                         self._apply(engine, self._values)  # what changed while it was built
                         (self._next if self._wanted else self._engines)[capacity] = engine
                         self._swap_if_complete()
+            return_freed_memory()
             if self._on_built is not None:
                 self._on_built(Built(capacity, seconds, generation, error))
+
+
+def return_freed_memory() -> None:
+    """Hand the heap's free pages back to the system (``malloc_trim``; nothing without glibc).
+
+    The call runs without the GIL (ctypes), so the planning thread goes on meanwhile.
+    """
+    if _MALLOC_TRIM is not None:
+        _MALLOC_TRIM(0)
 
 
 @contextlib.contextmanager
