@@ -27,6 +27,7 @@ import numpy as np
 
 from sepso_planner.demo import processes
 from sepso_planner.demo.summary import truly_free
+from sepso_planner.nodes import plan_report
 from sepso_planner.nodes import planner_params as pp
 
 NODE_RADIUS = pp.defaults()["robot_radius"]  # the planner runs with the defaults
@@ -116,7 +117,7 @@ def summarise(records: list, rss_start: float, rss_end: float, radius: float = N
     robot radius), with shapely; ``reported_free_ratio`` is what the
     planner said of its paths, beside it.
     """
-    planned = [r for r in records if r.status is not None]
+    planned = [r for r in records if r.status is not None and not plan_report.was_skipped(r.status)]
     latency = np.array([r.latency_ms("path") for r in planned if r.path is not None])
     plan_ms = np.array([r.status["plan_time_ms"] for r in planned if "plan_time_ms" in r.status])
     # Per frame, latency less that frame's own plan time: transport, decoding, and any wait behind

@@ -49,6 +49,13 @@ def test_latency_is_stamp_to_path_and_overhead_is_latency_less_the_frames_own_pl
     assert "latency - own plan time" in graph_latency.format_table(row)
 
 
+def test_a_frame_answered_skipped_counts_as_skipped_not_as_a_plan_without_a_free_path():
+    skipped = frame(1, None)
+    skipped.status = {"code": 28, "status": "SKIPPED", "message": "not planned: the frame stamped (2, 0) came first"}
+    row = graph_latency.summarise([frame(0, 10.0), skipped, frame(2, 10.0)], 0.0, 0.0)
+    assert (row["frames_planned"], row["frames_skipped"], row["collision_free_ratio"]) == (2, 1, 1.0)
+
+
 def test_a_frame_queued_behind_a_long_plan_shows_as_overhead():
     records = [frame(0, 40.0, latency_ms=44.0), frame(1, 10.0, latency_ms=25.0)]  # waited 11 ms for the core
     row = graph_latency.summarise(records, 0.0, 0.0)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from sepso_planner.demo.shapely_check import path_collides
+from sepso_planner.nodes import plan_report
 
 from .recorder import FrameRecord
 
@@ -32,14 +33,16 @@ def frame_line(index: int, record: FrameRecord, radius: float = 0.0, walls=None)
 
 def summarise(records: list[FrameRecord], wall_s: float, radius: float = 0.0, walls=None) -> dict:
     """The run's figures: plan time, rate, length, iterations, and frames free by shapely."""
-    with_path = [r for r in records if r.path is not None]
+    planned = [r for r in records if not plan_report.was_skipped(r.status)]
+    with_path = [r for r in planned if r.path is not None]
     times = np.array([r.status.get("plan_time_ms", np.nan) for r in records if "plan_time_ms" in r.status])
     return {
         "frames": len(records),
+        "frames_skipped": len(records) - len(planned),
         "frames_with_path": len(with_path),
         "frames_truly_free": sum(truly_free(r, radius, walls) for r in records),
         "mean_length_m": float(np.mean([r.status["length_m"] for r in with_path])) if with_path else float("nan"),
-        "mean_iterations": float(np.mean([r.status.get("iterations", 0) for r in records])) if records else float("nan"),
+        "mean_iterations": float(np.mean([r.status.get("iterations", 0) for r in planned])) if planned else float("nan"),
         "ms_mean": float(times.mean()) if times.size else float("nan"),
         "ms_p99": float(np.percentile(times, 99)) if times.size else float("nan"),
         "plans_per_s": float(1e3 / times.mean()) if times.size else float("nan"),
@@ -50,6 +53,7 @@ def summarise(records: list[FrameRecord], wall_s: float, radius: float = 0.0, wa
 def format_summary(summary: dict) -> str:
     rows = [
         ("frames", f"{summary['frames']}"),
+        ("frames skipped (a newer one came first)", f"{summary['frames_skipped']}"),
         ("frames with a path", f"{summary['frames_with_path']}"),
         ("frames truly collision-free (shapely)", f"{summary['frames_truly_free']}"),
         ("mean path length", f"{summary['mean_length_m']:.3f} m"),

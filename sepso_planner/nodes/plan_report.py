@@ -90,9 +90,14 @@ def is_final(doc: dict) -> bool:
     return doc["code"] < NodeStatus.WARMING_UP or doc["code"] in (NodeStatus.NO_MAP, NodeStatus.SKIPPED)
 
 
+def was_skipped(doc: dict) -> bool:
+    """Whether the frame was closed without a plan because a newer one came first (``SKIPPED``)."""
+    return doc.get("code") == NodeStatus.SKIPPED
+
+
 def awaits_map(doc: dict) -> bool:
     """Whether the frame went unplanned only for want of a map: a lockstep sim shows it again, a recorder waits on."""
     return doc["code"] == NodeStatus.NO_MAP
 
 
-__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final", "awaits_map"]
+__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final", "was_skipped", "awaits_map"]
