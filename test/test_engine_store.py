@@ -160,13 +160,18 @@ def test_without_prebuilt_engines_or_compile_the_node_asks_no_store(monkeypatch)
     assert FakeStore.calls == []
 
 
-def test_a_failed_child_build_is_logged_and_the_engine_compiled_here(monkeypatch):
+@pytest.mark.parametrize("beside, said", [
+    (True, ["compiling it in this process", "exited with 1"]),  # a failed child build
+    (False, ["no stored engine for 32 edges", "prebuild"]),  # start-up without a stored engine: how to store it
+])
+def test_an_engine_compiled_here_after_all_is_logged_with_the_reason(monkeypatch, beside, said):
     monkeypatch.setattr(engine_build, "EngineStore", FakeStore)
     monkeypatch.setattr(FakeStore, "calls", [])
     monkeypatch.setattr(FakeStore, "fail", True)
+    monkeypatch.setattr(FakeStore, "stored", False)
     logged = []
-    assert engine_build.prebuilt_functions(pp.defaults(), CONFIG, hyper(), WARMUP, True, logged.append) is None
-    assert len(logged) == 1 and "compiling it in this process" in logged[0] and "exited with 1" in logged[0]
+    assert engine_build.prebuilt_functions(pp.defaults(), CONFIG, hyper(), WARMUP, beside, logged.append) is None
+    assert len(logged) == 1 and all(words in logged[0] for words in said)
 
 
 def test_a_builder_whose_parent_has_ended_stops_before_compiling(tmp_path):
@@ -189,12 +194,3 @@ def test_a_builder_runs_at_its_lower_priority_from_its_first_instruction():
     probe = niced([sys.executable, "-S", "-c", "import os; print(os.nice(0))"])
     done = subprocess.run(probe, capture_output=True, text=True, timeout=60, check=True)
     assert int(done.stdout) >= min(19, os.nice(0) + NICENESS)
-
-
-def test_an_engine_compiled_at_start_up_for_want_of_a_stored_one_says_how_to_store_it(monkeypatch):
-    monkeypatch.setattr(engine_build, "EngineStore", FakeStore)
-    monkeypatch.setattr(FakeStore, "calls", [])
-    monkeypatch.setattr(FakeStore, "stored", False)
-    logged = []
-    assert engine_build.prebuilt_functions(pp.defaults(), CONFIG, hyper(), WARMUP, False, logged.append) is None
-    assert len(logged) == 1 and "no stored engine for 32 edges" in logged[0] and "prebuild" in logged[0]
