@@ -53,7 +53,7 @@ def summarise(records: list[FrameRecord], wall_s: float, radius: float = 0.0, wa
 def format_summary(summary: dict) -> str:
     rows = [
         ("frames", f"{summary['frames']}"),
-        ("frames skipped (a newer one came first)", f"{summary['frames_skipped']}"),
+        ("frames skipped (newer came first)", f"{summary['frames_skipped']}"),
         ("frames with a path", f"{summary['frames_with_path']}"),
         ("frames truly collision-free (shapely)", f"{summary['frames_truly_free']}"),
         ("mean path length", f"{summary['mean_length_m']:.3f} m"),
