@@ -364,6 +364,10 @@ def test_a_frame_a_newer_one_overtakes_is_answered_skipped_not_left_silent():
         assert status["status"] == "OK"
         assert g.spin_until(lambda: client.final_status(queued) is not None, timeout=5.0)
         assert client.final_status(queued)["status"] == "SKIPPED"
+        client._sec -= 1  # a lockstep sim shows its frame again until it is answered: a repeat is not skipped
+        client.send()
+        _, status = send_and_wait(g, client)
+        assert status["status"] == "OK" and client.final_status(last)["status"] == "OK"
     finally:
         g.close()
 

@@ -365,7 +365,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
             skipped = [stamp_tuple(a.header.stamp) for a in good[:-1]]
             if self._pending is not None:
                 skipped.insert(0, stamp_tuple(self._pending.stamp))
-            for frame in dict.fromkeys(f for f in skipped if f != stamp):
+            for frame in dict.fromkeys(f for f in skipped if f not in (stamp, self._answered)):  # not a repeat
                 self._status(NodeStatus.SKIPPED, frame, f"not planned: the frame stamped {stamp} came before its turn")
             self._pending = None
             if stamp != self._answered:
