@@ -35,6 +35,7 @@ import bisect
 import json
 import math
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -175,17 +176,21 @@ class Watcher:
         # (wall-clock arrival, kind, frame stamp, status document); the sim stamps frames with the wall clock
         self.events: list[tuple[float, str, tuple[int, int] | None, dict | None]] = []
         self.frames: list[tuple[int, int]] = []  # stamps of the sim's frames, from its start poses
+        self.stall_probe: tuple[int, float] | None = None  # (planner pid, seconds): SIGUSR1 it once a silence is this long
+        self._last_output, self._probed = time.monotonic(), False
         self.node.create_subscription(PathMsg, "plan", self._on_plan, RECORD_QOS)
         self.node.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
         self.node.create_subscription(PoseStamped, "start", self._on_start, RECORD_QOS)
 
     # Arrival is the middleware's reception time, so this process's own scheduling is not counted.
     def _on_plan(self, msg, info) -> None:
+        self._heard()
         self.events.append((arrival_ns(info) * 1e-9, "plan", (msg.header.stamp.sec, msg.header.stamp.nanosec), None))
 
     def _on_status(self, msg, info) -> None:
         from sepso_planner.nodes import plan_report
 
+        self._heard()
         doc = plan_report.parse(msg.data)
         fs = doc.get("frame_stamp")
         self.events.append((arrival_ns(info) * 1e-9, "status", None if fs is None else (fs["sec"], fs["nanosec"]), doc))
@@ -194,12 +199,18 @@ class Watcher:
         if msg.header.stamp.sec > 0 and msg.header.frame_id:  # not the attacker's poses
             self.frames.append((msg.header.stamp.sec, msg.header.stamp.nanosec))
 
+    def _heard(self) -> None:
+        self._last_output, self._probed = time.monotonic(), False
+
     def spin_for(self, seconds: float) -> None:
         import rclpy
 
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
             rclpy.spin_once(self.node, timeout_sec=0.01)
+            if self.stall_probe and not self._probed and time.monotonic() - self._last_output > self.stall_probe[1]:
+                os.kill(self.stall_probe[0], signal.SIGUSR1)  # the node prints every thread's stack into its log
+                self._probed = True
 
     def ready(self) -> bool:
         """READY seen, or (joined late: plan_status keeps only its latest) a frame answered."""
@@ -275,6 +286,8 @@ def run(args) -> list[dict]:
                 watcher.spin_for(0.1)
             watcher.spin_for(3.0)  # settle
             rss_start = rss_mb(pid)
+            if args.dump_stalls:
+                watcher.stall_probe = (pid, args.dump_stalls / 1e3)
             for phase in args.phases:
                 attacker = None
                 if phase in ATTACKS:
@@ -333,6 +346,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--no-compile", action="store_true")
     p.add_argument("--no-prebuilt", action="store_true",
                    help="the planner compiles rebuilds in its own process (prebuilt_engines: false)")
+    p.add_argument("--dump-stalls", type=float, default=0.0, metavar="MS",
+                   help="once the planner is silent this long, have it print every thread's stack into its log (SIGUSR1)")
     p.add_argument("--startup-timeout", type=float, default=900.0, help="for the start-up compile (default 900 s)")
     p.add_argument("--out", type=Path, default=Path("bench/out/robustness"))
     p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")

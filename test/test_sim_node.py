@@ -147,3 +147,29 @@ def test_random_scenes_publish_walkers_as_discs_with_markers(sim_graph):
     assert g.spin_until(lambda: listener.got["obstacle_markers"], timeout=5.0)
     namespaces = [m.ns for m in listener.got["obstacle_markers"][-1].markers]
     assert namespaces.count("discs") == 3 and namespaces.count("disc_velocities") == 3
+
+
+def test_sigusr1_prints_every_threads_stack_and_the_node_goes_on(tmp_path):
+    """To see what a node gone quiet is doing, without a debugger and without stopping it."""
+    import os
+    import signal
+    import time
+
+    from sepso_planner.demo import processes
+
+    env = processes.node_environment(processes.unique_domain_id())
+    log = (tmp_path / "sim.log").open("w")
+    proc = subprocess.Popen([sys.executable, "-m", "sepso_planner.nodes.sim_node", "--ros-args", "-p", "rate_hz:=5.0"],
+                            env=env, stdout=log, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.monotonic() + 60
+        while "lockstep=" not in (tmp_path / "sim.log").read_text() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        os.kill(proc.pid, signal.SIGUSR1)
+        time.sleep(1.0)
+        assert proc.poll() is None
+    finally:
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(timeout=30)
+    text = (tmp_path / "sim.log").read_text()
+    assert code == 0 and "thread 0x" in text.lower() and "most recent call first" in text

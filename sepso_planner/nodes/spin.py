@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import faulthandler
 import os
+import signal
 import sys
 from typing import Callable
 
@@ -25,7 +27,11 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_
     ``ValueError`` raised while building the node (a bad parameter or scenario
     file) is printed as one line and gives exit code 2.  An error raised by a
     callback cut short by the shutdown is part of the stop, not a failure.
+    SIGUSR1 prints every thread's stack to stderr and the node goes on
+    (``faulthandler``, which needs no GIL): to see what a node gone quiet is doing.
     """
+    if hasattr(signal, "SIGUSR1"):
+        faulthandler.register(signal.SIGUSR1, all_threads=True, chain=False)
     code = _spin(make_node, args)
     if exit_at_once:
         sys.stdout.flush()
