@@ -110,9 +110,11 @@ def test_a_frame_answered_no_map_waits_for_its_plan_instead_of_closing_as_unplan
     from sepso_planner.nodes.plan_report import NodeStatus, PlanStatus
 
     no_map = plan_report.document(NodeStatus.NO_MAP, (4, 0), "use_map is on and no map has been taken in yet")
-    assert plan_report.is_final(plan_report.parse(no_map)) and plan_report.awaits_map(plan_report.parse(no_map))
+    assert plan_report.is_final(plan_report.parse(no_map)) and plan_report.awaits_input(plan_report.parse(no_map))
+    no_start = plan_report.document(NodeStatus.NO_START, (4, 0), "no start received yet")
+    assert plan_report.awaits_input(plan_report.parse(no_start))  # a discovery race: its poses may still come
     ok = plan_report.document(PlanStatus.OK, (4, 0), path_published=False)
-    assert not plan_report.awaits_map(plan_report.parse(ok))
+    assert not plan_report.awaits_input(plan_report.parse(ok))
     rclpy.init(args=[])
     try:
         recorder = FrameRecorder(name="no_map_probe", poses=False)

@@ -179,7 +179,8 @@ def test_bad_start_or_goal_gives_that_status_and_no_path(graph, start, goal, cod
     assert status["status"] == "OK"
 
 
-def test_no_goal_yet_means_no_plan_and_a_status_saying_so():
+def test_no_start_yet_is_said_and_the_frame_is_planned_once_its_poses_come():
+    """The first poses can lose a discovery race to the first obstacles: that frame is not lost (a lockstep sim waits)."""
     g = Graph()
     try:
         g.add(PlannerNode(context=g.context, parameter_overrides=FAST + [Parameter("sync_timeout_s", value=0.01)]))
@@ -190,6 +191,12 @@ def test_no_goal_yet_means_no_plan_and_a_status_saying_so():
         client.obstacles.publish(String(data=text))
         assert g.spin_until(lambda: client.final_status(stamp) is not None, timeout=5.0)
         assert client.final_status(stamp)["status"] == "NO_START" and not client.plans
+        header = Header(frame_id="map")
+        header.stamp.sec = stamp[0]
+        client.start.publish(pose_stamped(0.5, 0.5, header))
+        client.goal.publish(pose_stamped(3.5, 3.5, header))
+        assert g.spin_until(lambda: client.final_status(stamp)["status"] == "OK", timeout=10.0)
+        assert client.plans and client.plans[-1].header.stamp.sec == stamp[0]
     finally:
         g.close()
 

@@ -153,8 +153,8 @@ class FrameRecorder(Node):
         arrived_ns = arrival_ns(info)
         doc = plan_report.parse(msg.data)
         stamp = doc["frame_stamp"]
-        if not plan_report.is_final(doc) or stamp is None or plan_report.awaits_map(doc):
-            self.lifecycle.append(doc)  # a NO_MAP frame is planned once the map is in (lockstep shows it again)
+        if not plan_report.is_final(doc) or stamp is None or plan_report.awaits_input(doc):
+            self.lifecycle.append(doc)  # NO_MAP / NO_START / NO_GOAL: planned once that input is in
             return
         self._answered = True
         self._set((stamp["sec"], stamp["nanosec"]), arrived_ns, status=doc)

@@ -95,9 +95,13 @@ def was_skipped(doc: dict) -> bool:
     return doc.get("code") == NodeStatus.SKIPPED
 
 
-def awaits_map(doc: dict) -> bool:
-    """Whether the frame went unplanned only for want of a map: a lockstep sim shows it again, a recorder waits on."""
-    return doc["code"] == NodeStatus.NO_MAP
+def awaits_input(doc: dict) -> bool:
+    """Whether the frame went unplanned only for want of an input that may still come (a map, a start, a goal).
+
+    The node plans it once that input is in, if it is still the newest frame;
+    a lockstep sim shows it again meanwhile, a recorder waits on.
+    """
+    return doc["code"] in (NodeStatus.NO_MAP, NodeStatus.NO_START, NodeStatus.NO_GOAL)
 
 
-__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final", "was_skipped", "awaits_map"]
+__all__ = ["NodeStatus", "PlanStatus", "document", "result_document", "parse", "is_final", "was_skipped", "awaits_input"]

@@ -124,6 +124,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         self._scene: Scene | None = None  # it, converted for the current bounds and radius
         self._scene_key = None
         self._pending: Header | None = None  # obstacle frame waiting to be planned
+        self._waiting_pose: Header | None = None  # a frame answered NO_START / NO_GOAL, planned once both are in
         self._previous_frame: tuple[int, int] | None = None
         self._newest: tuple[int, int] | None = None  # stamp of the newest obstacle frame taken
         self._answered: tuple[int, int] | None = None  # last frame stamp that got a final status
@@ -410,10 +411,21 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
     def _on_start(self, msg: PoseStamped) -> None:
         self._start = self._newest_pose("start", msg, self._start_sub) or self._start
         self._try_plan()
+        self._plan_waiting_pose()
 
     def _on_goal(self, msg: PoseStamped) -> None:
         self._goal = self._newest_pose("goal", msg, self._goal_sub) or self._goal
         self._try_plan()
+        self._plan_waiting_pose()
+
+    def _plan_waiting_pose(self) -> None:
+        """Plan the frame answered NO_START or NO_GOAL once both poses are in, if it is still the newest."""
+        waiting = self._waiting_pose
+        if waiting is None or self._start is None or self._goal is None:
+            return
+        self._waiting_pose = None
+        if self._active and self._pending is None and stamp_tuple(waiting.stamp) == self._newest:
+            self._plan(waiting)
 
     def _newest_pose(self, name: str, msg: PoseStamped, sub) -> PoseStamped | None:
         """The newest good pose among ``msg`` and those queued behind it; the others are refused on plan_status."""
@@ -493,6 +505,8 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         if self._start is None or self._goal is None:
             code = NodeStatus.NO_START if self._start is None else NodeStatus.NO_GOAL
             self._answer(code, frame, f"no {code.name[3:].lower()} received yet")
+            if self._p["plan_rate_hz"] == 0.0:
+                self._waiting_pose = header  # a discovery race can hold the first poses back: planned once they come
             return
         wrong = [f"{name} in {pose.header.frame_id!r}" for name, pose in (("start", self._start), ("goal", self._goal))
                  if pose.header.frame_id != self._p["frame_id"]]

@@ -175,7 +175,7 @@ class SimNode(NamesUndeclared, Node):
         stamp, current = doc.get("frame_stamp"), self._frame_header
         if not (self._p["lockstep"] and current is not None and stamp and plan_report.is_final(doc)):
             return
-        if plan_report.awaits_map(doc):  # the map is still being taken in: the frame is shown again until it is
+        if plan_report.awaits_input(doc):  # a map or pose still on its way: the frame is shown again until planned
             return
         if not doc.get("path_published", False) and (stamp["sec"], stamp["nanosec"]) == stamp_tuple(current.stamp):
             self._planner_seen = True
