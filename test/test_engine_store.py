@@ -67,6 +67,7 @@ def test_a_stored_engine_loads_in_a_fraction_of_its_build_and_once_per_process(b
     assert EngineStore(store.root).load(CONFIG, WARMUP) is store.load(CONFIG.with_changes(alpha=0.5), WARMUP)
     entries = [p for p in store.root.iterdir() if not p.name.startswith(".")]
     assert len(entries) == 1 and (entries[0] / "key.json").is_file()  # and no half-built folder is left behind
+    assert store.has(CONFIG, WARMUP) and not store.has(CONFIG.with_changes(particles=17), WARMUP)
     assert not any(p.name.startswith(".building-") for p in store.root.iterdir())
 
 
@@ -101,7 +102,7 @@ def test_a_build_that_fails_says_why_and_stores_nothing(tmp_path):
     store = EngineStore(tmp_path, timeout_s=0.01)
     with pytest.raises(EngineStoreError, match="took more than"):
         store.build(CONFIG, hyper(), WARMUP)
-    assert list(tmp_path.iterdir()) == []
+    assert list(tmp_path.iterdir()) == [] and not store.has(CONFIG, WARMUP)
 
 
 def test_past_the_entry_limit_the_least_recently_used_go(tmp_path, monkeypatch):

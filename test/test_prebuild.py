@@ -41,8 +41,8 @@ class FakeStore:
     def __init__(self, root=None):
         self.root = root
 
-    def load(self, config, scene):
-        return object() if config.edge_capacity == 32 else None
+    def has(self, config, scene):
+        return config.edge_capacity == 32
 
     def build(self, config, hyper, scene):
         if self.failing and config.edge_capacity == 1024:

@@ -139,12 +139,16 @@ class EngineStore:
         self.root = Path(root) if root else default_root()
         self.timeout_s = timeout_s
 
+    def has(self, config: PlannerConfig, scene: Scene) -> bool:
+        """Whether the entry for ``config`` and ``scene`` is stored (nothing is loaded to say so)."""
+        return self._complete(self._folder(config, scene))
+
     def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
         """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
-        folder = self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
+        folder = self._folder(config, scene)
         if folder in _LOADED:
             return _LOADED[folder]
-        if not all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields):
+        if not self._complete(folder):
             return None
         try:
             os.utime(folder)  # recently used
@@ -178,6 +182,13 @@ class EngineStore:
         if functions is None:
             raise EngineStoreError(f"the entry {key.name} was built but cannot be found under {self.root}")
         return functions
+
+    def _folder(self, config: PlannerConfig, scene: Scene) -> Path:
+        return self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
+
+    @staticmethod
+    def _complete(folder: Path) -> bool:
+        return all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields)
 
     def _run_builder(self, request: Path, out: Path) -> None:
         cmd = niced([sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())])

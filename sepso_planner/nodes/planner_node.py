@@ -292,6 +292,10 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
     def _plan_waiting(self) -> None:
         """Plan the frame that waited for an engine or a map, if it is still the newest and the node is active."""
         waiting, self._waiting = self._waiting, None
+        self._plan_if_newest(waiting)
+
+    def _plan_if_newest(self, waiting: Header | None) -> None:
+        """Plan the frame ``waiting`` (one that waited for an input) if it is still the newest and the node is active."""
         if waiting is not None and self._active and stamp_tuple(waiting.stamp) == self._newest:
             self._plan(waiting)
 
@@ -424,8 +428,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         if waiting is None or self._start is None or self._goal is None:
             return
         self._waiting_pose = None
-        if self._active and self._pending is None and stamp_tuple(waiting.stamp) == self._newest:
-            self._plan(waiting)
+        self._plan_if_newest(waiting)
 
     def _newest_pose(self, name: str, msg: PoseStamped, sub) -> PoseStamped | None:
         """The newest good pose among ``msg`` and those queued behind it; the others are refused on plan_status."""

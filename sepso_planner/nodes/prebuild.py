@@ -64,7 +64,7 @@ def store_engine(values: dict, capacity: int) -> str:
     config, hyper = pp.engine_config(values, capacity), pp.load_hyper(values)
     scene = warmup_scene(values)
     store = EngineStore(values["engine_store_dir"] or None)
-    if store.load(config, scene) is not None:
+    if store.has(config, scene):
         return "stored already"
     t0 = time.perf_counter()
     store.build(config, hyper, scene)
