@@ -152,6 +152,23 @@ def test_the_node_loads_stored_engines_and_builds_missing_ones_in_a_child_only_b
     assert got == want and [c for c, _ in FakeStore.calls] == calls and FakeStore.calls[0][1] == "/somewhere"
 
 
+@pytest.mark.parametrize("stored, beside, warmed", [
+    (True, True, False),  # loaded beside planning: its builder ran it; a warm-up would only hold the GIL
+    (True, False, True),  # at start-up nothing plans yet: the first plan gets every cache filled
+    (False, True, True),  # compiled here after all: the warm-up is its compile
+    (False, False, True),
+])
+def test_only_an_engine_loaded_beside_planning_skips_its_warm_up_plan(monkeypatch, stored, beside, warmed):
+    from sepso_planner.engine.planner import EAGER
+
+    monkeypatch.setattr(engine_build, "prebuilt_functions", lambda *args: EAGER if stored else None)
+    plans = []
+    monkeypatch.setattr(Planner, "warmup", lambda self, scene: plans.append(scene))
+    values = pp.defaults() | {"particles": 8, "compile": False}
+    engine = engine_build.build_engine(values, 32, beside)
+    assert (len(plans) == 1) is warmed and engine.config.edge_capacity == 32
+
+
 def test_without_prebuilt_engines_or_compile_the_node_asks_no_store(monkeypatch):
     monkeypatch.setattr(engine_build, "EngineStore", FakeStore)
     monkeypatch.setattr(FakeStore, "calls", [])

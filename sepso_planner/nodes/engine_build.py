@@ -34,11 +34,23 @@ Log = Callable[[str], None]
 
 
 def build_engine(values: dict, capacity: int, beside_planning: bool = False, log: Log | None = None) -> Planner:
-    """A warmed-up engine for parameter values ``values`` and ``capacity`` edges; see the module docstring."""
+    """An engine for parameter values ``values`` and ``capacity`` edges, ready to plan; see the module docstring.
+
+    It is warmed up (one plan on :func:`warmup_scene`) unless it comes from the
+    store beside planning. A stored engine's functions ran when they were built,
+    and loading compiles nothing, so the warm-up would only hold the GIL against
+    the planning thread: one compiled call at 1024 edges holds it about 26 ms,
+    more than a 30 Hz frame's idle time. Measured (paper model, 180 particles,
+    2-core CPU, a storm beside it): a loaded engine's first plan took 19.7 /
+    21.6 / 61.8 ms at 32 / 256 / 1024 edges against 12-13 / 16-21 / 52-57 ms
+    for the plans after it.
+    """
     config, hyper = pp.engine_config(values, capacity), pp.load_hyper(values)
     scene = warmup_scene(values)
-    planner = Planner(config, hyper, functions=prebuilt_functions(values, config, hyper, scene, beside_planning, log))
-    planner.warmup(scene)
+    functions = prebuilt_functions(values, config, hyper, scene, beside_planning, log)
+    planner = Planner(config, hyper, functions=functions)
+    if functions is None or not beside_planning:
+        planner.warmup(scene)
     return planner
 
 
