@@ -24,8 +24,17 @@ answered per second (a plan, a refusal or ``SKIPPED``), the mean plan time,
 the longest silence beyond the plan time (for each sim frame, the wait from
 its stamp to the planner's next output of any kind, plan or status, less the
 plan time of the plan that output belongs to: the node may be busy planning,
-but not quiet otherwise), the planner's resident memory at the end of the
-phase against its start, and whether it is still running.
+but not quiet otherwise), the longest delivery (from a planner output's or
+a sim frame's publishing to this process receiving it), the planner's
+resident memory at the end of the phase against its start, and whether it
+is still running.
+
+The silence ends when the planner *published* its next output (the
+middleware's source timestamp), so a stall in delivering it to this process
+is not counted as the node's. Such stalls happen during ``params`` phases
+(see the README): for 290-370 ms one process's messages, or all that reach
+one process, are held back by the middleware, and the delivery column shows
+the ones this process sees.
 """
 
 from __future__ import annotations
@@ -173,8 +182,11 @@ class Watcher:
         from geometry_msgs.msg import PoseStamped
 
         self.node = rclpy.create_node("robustness_watcher")
-        # (wall-clock arrival, kind, frame stamp, status document); the sim stamps frames with the wall clock
+        # (wall-clock time the planner published it, kind, frame stamp, status document); the sim stamps
+        # frames with the wall clock
         self.events: list[tuple[float, str, tuple[int, int] | None, dict | None]] = []
+        # (published, seconds until this process received it): the planner's outputs and the sim's start poses
+        self.deliveries: list[tuple[float, float]] = []
         self.frames: list[tuple[int, int]] = []  # stamps of the sim's frames, from its start poses
         self.stall_probe: tuple[int, float] | None = None  # (planner pid, seconds): SIGUSR1 it once a silence is this long
         self._last_output, self._probed = time.monotonic(), False
@@ -182,20 +194,31 @@ class Watcher:
         self.node.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
         self.node.create_subscription(PoseStamped, "start", self._on_start, RECORD_QOS)
 
-    # Arrival is the middleware's reception time, so this process's own scheduling is not counted.
     def _on_plan(self, msg, info) -> None:
-        self._heard()
-        self.events.append((arrival_ns(info) * 1e-9, "plan", (msg.header.stamp.sec, msg.header.stamp.nanosec), None))
+        self._record(info, "plan", (msg.header.stamp.sec, msg.header.stamp.nanosec), None)
 
     def _on_status(self, msg, info) -> None:
         from sepso_planner.nodes import plan_report
 
-        self._heard()
         doc = plan_report.parse(msg.data)
         fs = doc.get("frame_stamp")
-        self.events.append((arrival_ns(info) * 1e-9, "status", None if fs is None else (fs["sec"], fs["nanosec"]), doc))
+        self._record(info, "status", None if fs is None else (fs["sec"], fs["nanosec"]), doc)
 
-    def _on_start(self, msg) -> None:
+    def _record(self, info, kind: str, stamp, doc) -> None:
+        """An output at the time the planner published it."""
+        self._heard()
+        self.events.append((self._delivered(info), kind, stamp, doc))
+
+    def _delivered(self, info) -> float:
+        """When a message was published, noting how long it took to get here (``MessageInfo`` timestamps, so
+        this process's own scheduling is not counted)."""
+        received = arrival_ns(info)
+        published = (info.get("source_timestamp") or received) * 1e-9
+        self.deliveries.append((published, received * 1e-9 - published))
+        return published
+
+    def _on_start(self, msg, info) -> None:
+        self._delivered(info)
         if msg.header.stamp.sec > 0 and msg.header.frame_id:  # not the attacker's poses
             self.frames.append((msg.header.stamp.sec, msg.header.stamp.nanosec))
 
@@ -250,8 +273,15 @@ def answered_per_s(frames: list[tuple[int, int]], events, t0: float, t1: float) 
     return sum(1 for f in frames if t0 <= f[0] + f[1] * 1e-9 < t1 and f in closed) / (t1 - t0)
 
 
-def phase_figures(events, frames, t0: float, t1: float) -> dict:
-    """Plans per second of the sim's frames, frames answered, plan time, silence and refusals in [t0, t1) (wall clock)."""
+def longest_delivery_s(deliveries: list[tuple[float, float]], t0: float, t1: float) -> float:
+    """The longest wait from a message published in [t0, t1) (a planner output or a sim frame's start pose)
+    to the watcher receiving it."""
+    return max((delay for published, delay in deliveries if t0 <= published < t1), default=0.0)
+
+
+def phase_figures(events, frames, t0: float, t1: float, deliveries=()) -> dict:
+    """Plans per second of the sim's frames, frames answered, plan time, silence, delivery and refusals in [t0, t1)
+    (wall clock)."""
     window = [e for e in events if t0 <= e[0] < t1]
     plans = [e for e in window if e[1] == "plan" and e[2][1] % 1000 != MARK]
     longest = longest_silence_s(frames, events, t0, t1)
@@ -259,7 +289,8 @@ def phase_figures(events, frames, t0: float, t1: float) -> dict:
     outcomes = Counter(doc["status"] for *_, doc in window if doc is not None)
     plan_ms = [doc["plan_time_ms"] for *_, doc in window if doc is not None and "plan_time_ms" in doc]
     return {"plans_per_s": len(plans) / (t1 - t0), "answered_per_s": answered_per_s(frames, events, t0, t1),
-            "longest_silence_ms": 1e3 * longest, "refusals": refused,
+            "longest_silence_ms": 1e3 * longest, "longest_delivery_ms": 1e3 * longest_delivery_s(list(deliveries), t0, t1),
+            "refusals": refused,
             "plan_ms_mean": sum(plan_ms) / len(plan_ms) if plan_ms else float("nan"),
             "statuses": dict(outcomes.most_common())}
 
@@ -303,7 +334,7 @@ def run(args) -> list[dict]:
                     while attacker.poll() is None and time.monotonic() < deadline:
                         watcher.spin_for(0.05)
                 alive = nodes.procs["planner"].poll() is None
-                row = {"phase": phase, **phase_figures(watcher.events, watcher.frames, t0, t1),
+                row = {"phase": phase, **phase_figures(watcher.events, watcher.frames, t0, t1, watcher.deliveries),
                        "rss_mb": rss_mb(pid) if alive else float("nan"), "alive": alive}
                 rows.append(row)
                 print(format_row(row, rss_start), flush=True)
@@ -323,15 +354,16 @@ def write_events(path: Path, watcher: Watcher, windows: list[tuple[str, float, f
     """Every plan and status the watcher saw, the sim's frame stamps and each phase's window, as JSON: to find what
     made a silence."""
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"phases": windows, "frames": watcher.frames, "events": watcher.events}))
+    path.write_text(json.dumps({"phases": windows, "frames": watcher.frames, "events": watcher.events,
+                                "deliveries": watcher.deliveries}))
 
 
-HEADER = (f"{'phase':<10} {'plans/s':>8} {'answered/s':>10} {'plan ms':>8} {'silence ms':>11} {'refusals':>9} {'RSS MiB':>8} {'vs start':>9} {'alive':>6}  "
+HEADER = (f"{'phase':<10} {'plans/s':>8} {'answered/s':>10} {'plan ms':>8} {'silence ms':>11} {'delivery ms':>12} {'refusals':>9} {'RSS MiB':>8} {'vs start':>9} {'alive':>6}  "
           "most frequent statuses")
 
 
 def format_row(row: dict, rss_start: float) -> str:
-    return (f"{row['phase']:<10} {row['plans_per_s']:8.1f} {row['answered_per_s']:10.1f} {row['plan_ms_mean']:8.1f} {row['longest_silence_ms']:11.1f} {row['refusals']:9d} "
+    return (f"{row['phase']:<10} {row['plans_per_s']:8.1f} {row['answered_per_s']:10.1f} {row['plan_ms_mean']:8.1f} {row['longest_silence_ms']:11.1f} {row['longest_delivery_ms']:12.1f} {row['refusals']:9d} "
             f"{row['rss_mb']:8.1f} {row['rss_mb'] - rss_start:+9.1f} {str(row['alive']):>6}  "
             + ", ".join(f"{k} {v}" for k, v in list(row["statuses"].items())[:4]))
 
@@ -347,7 +379,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--no-prebuilt", action="store_true",
                    help="the planner compiles rebuilds in its own process (prebuilt_engines: false)")
     p.add_argument("--dump-stalls", type=float, default=0.0, metavar="MS",
-                   help="once the planner is silent this long, have it print every thread's stack into its log (SIGUSR1)")
+                   help="once nothing has come from the planner for this long, have it print every thread's stack into "
+                        "its log (SIGUSR1)")
     p.add_argument("--startup-timeout", type=float, default=900.0, help="for the start-up compile (default 900 s)")
     p.add_argument("--out", type=Path, default=Path("bench/out/robustness"))
     p.add_argument("--json", metavar="PATH", help="also write the rows as JSON")

@@ -1,4 +1,5 @@
-"""robustness's silence: from each sim frame to the node's next output in arrival order, less that output's plan time."""
+"""robustness's silence: from each sim frame to the node's next output in the order the node published them, less
+that output's plan time; and the delivery to the watcher, apart."""
 
 import robustness
 
@@ -8,10 +9,10 @@ def status(plan_ms=None, code=0):
     return doc if plan_ms is None else {**doc, "plan_time_ms": plan_ms}
 
 
-def test_the_silence_is_counted_in_arrival_order_not_callback_order():
-    """A plan seen late by the watcher's executor still ended the silence when it arrived."""
+def test_the_silence_is_counted_in_publishing_order_not_callback_order():
+    """A plan seen late by the watcher's executor still ended the silence when it was published."""
     frames = [(10, 0)]
-    events = [  # (arrival s, kind, stamp, doc), as the callbacks appended them: the status first
+    events = [  # (published s, kind, stamp, doc), as the callbacks appended them: the status first
         (9.990, "plan", (9, 966_000_000), None),
         (10.060, "status", (10, 0), status(plan_ms=15.0)),
         (10.020, "plan", (10, 0), None),
@@ -34,3 +35,12 @@ def test_frames_answered_count_every_final_answer_of_a_sim_frame_once():
               (10.51, "status", (10, 500_000_000), status(code=28)),
               (11.01, "status", None, {"code": 22, "status": "ENGINE_BUILT"})]
     assert robustness.answered_per_s(frames, events, 10.0, 12.0) == 1.0
+
+
+def test_an_output_published_on_time_but_delivered_late_is_the_middlewares_delay_not_the_nodes_silence():
+    """The planner answered within 20 ms; the watcher got it 340 ms later: silence 5 ms, delivery 340 ms."""
+    frames = [(10, 0)]
+    events = [(10.020, "plan", (10, 0), None), (10.021, "status", (10, 0), status(plan_ms=15.0))]
+    deliveries = [(10.020, 0.340), (10.021, 0.339), (11.5, 0.9)]  # the last one outside the phase
+    figures = robustness.phase_figures(events, frames, 9.0, 11.0, deliveries)
+    assert abs(figures["longest_silence_ms"] - 5.0) < 1e-6 and abs(figures["longest_delivery_ms"] - 340.0) < 1e-6
