@@ -16,7 +16,10 @@ watches the planner's ``plan`` and ``plan_status``.  Phases:
   the node answers (at most 8 requests in flight, every reply awaited):
   invalid values (each must be refused) and valid ones, including
   rebuild-forcing ones (``particles`` 170 <-> 180) every few seconds;
-- ``recovered``: nothing again, to see the rate and memory come back.
+- ``recovered``: nothing again, to see the rate and memory come back;
+- ``join`` (not in the default run): a process that joins the graph with a
+  node, its publishers and a parameter client, and sends nothing: what the
+  middleware alone does to the others when, say, RViz starts.
 
 Per phase it prints the plans per second of the sim's frames (the attacker's
 heavy frames carry a marked stamp and are not counted), the sim's frames
@@ -54,9 +57,9 @@ from pathlib import Path
 from sepso_planner.demo import processes
 from sepso_planner.demo.recorder import RECORD_QOS, STATUS_QOS, arrival_ns
 
-PHASES = ("quiet", "malformed", "heavy", "poses", "params", "recovered")
+PHASES = ("quiet", "malformed", "heavy", "poses", "params", "recovered", "join")
 MARK = 789  # the attacker's frames have nanosec % 1000 == MARK, so they are told from the sim's
-ATTACKS = ("malformed", "heavy", "poses", "params")
+ATTACKS = ("malformed", "heavy", "poses", "params", "join")
 
 
 # -- the attacker (a process of its own) -----------------------------------------
@@ -370,7 +373,8 @@ def format_row(row: dict, rss_start: float) -> str:
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--phases", default=",".join(PHASES), help=f"comma-separated, from {', '.join(PHASES)}")
+    p.add_argument("--phases", default=",".join(PHASES[:-1]),
+                   help=f"comma-separated, from {', '.join(PHASES)} (default: all but join)")
     p.add_argument("--seconds", type=float, default=30.0, help="length of each phase (default 30)")
     p.add_argument("--rate", type=float, default=300.0, help="attack messages per second (default 300)")
     p.add_argument("--frame-rate", type=float, default=30.0, help="sim frames per second (default 30)")
