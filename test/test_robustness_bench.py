@@ -44,3 +44,9 @@ def test_an_output_published_on_time_but_delivered_late_is_the_middlewares_delay
     deliveries = [(10.020, 0.340), (10.021, 0.339), (11.5, 0.9)]  # the last one outside the phase
     figures = robustness.phase_figures(events, frames, 9.0, 11.0, deliveries)
     assert abs(figures["longest_silence_ms"] - 5.0) < 1e-6 and abs(figures["longest_delivery_ms"] - 340.0) < 1e-6
+
+
+def test_the_default_run_leaves_out_the_join_phase_which_can_be_asked_for():
+    """``join`` only measures what a process joining the graph does to the others: asked for, not default."""
+    assert "join" not in robustness.parse_args([]).phases
+    assert robustness.parse_args(["--phases", "quiet,join,join"]).phases == ["quiet", "join", "join"]
