@@ -13,7 +13,8 @@ watches the planner's ``plan`` and ``plan_status``.  Phases:
 - ``poses``: start and goal with NaN, far outside the map, in another frame
   or in none, at ``--rate`` per second;
 - ``params``: a parameter storm through the parameter service, as fast as
-  the node answers (at most 8 requests in flight, every reply awaited):
+  the node answers (at most 8 requests in flight; one unanswered for 1 s is
+  given up, as replies can be lost):
   invalid values (each must be refused) and valid ones, including
   rebuild-forcing ones (``particles`` 170 <-> 180) every few seconds;
 - ``recovered``: nothing again, to see the rate and memory come back;
@@ -60,6 +61,7 @@ from sepso_planner.demo.recorder import RECORD_QOS, STATUS_QOS, arrival_ns
 PHASES = ("quiet", "malformed", "heavy", "poses", "params", "recovered", "join")
 MARK = 789  # the attacker's frames have nanosec % 1000 == MARK, so they are told from the sim's
 ATTACKS = ("malformed", "heavy", "poses", "params", "join")
+REPLY_TIMEOUT_S = 1.0  # a parameter request unanswered this long is given up, so the storm goes on
 
 
 # -- the attacker (a process of its own) -----------------------------------------
@@ -128,7 +130,7 @@ def attack(kind: str, seconds: float, rate: float) -> None:
                ("no_such_param", 1), ("bounds", [1.0, 0.0, 0.0, 1.0])]
     period, k, t_end = 1.0 / rate, 0, time.monotonic() + seconds
     heavy = heavy_documents() if kind == "heavy" else None
-    next_rebuild, particles, in_flight, refused = time.monotonic() + 2.0, 170, [], 0
+    next_rebuild, particles, in_flight, refused, lost = time.monotonic() + 2.0, 170, [], 0, 0
     while time.monotonic() < t_end:
         if kind == "malformed":
             obstacles.publish(String(data=bad_docs[k % len(bad_docs)]))
@@ -147,20 +149,37 @@ def attack(kind: str, seconds: float, rate: float) -> None:
                 name, value, next_rebuild = "particles", particles, time.monotonic() + 4.0
             elif k % 3 == 0:  # a valid change that needs no rebuild
                 name, value = "alpha", 0.3 + 0.01 * (k % 5)
-            in_flight.append(params.call_async(SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])))
+            request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+            in_flight.append((params.call_async(request), time.monotonic()))
         rclpy.spin_once(node, timeout_sec=0.0)
-        refused += sum(not f.result().results[0].successful for f in in_flight if f.done())
-        in_flight = [f for f in in_flight if not f.done()]
-        k += 1
+        newly_refused, given_up, in_flight = settle(in_flight, time.monotonic())
+        for future in given_up:
+            params.remove_pending_request(future)
+        refused, lost, k = refused + newly_refused, lost + len(given_up), k + 1
         time.sleep(period)
     deadline = time.monotonic() + 10.0  # a reply to a client that is gone stalls the node's middleware ~100 ms
     while in_flight and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
-        in_flight = [f for f in in_flight if not f.done()]
+        in_flight = [(f, sent) for f, sent in in_flight if not f.done()]
     if kind == "params":
-        print(f"attacker: {refused} parameter changes refused", flush=True)
+        print(f"attacker: {refused} parameter changes refused, {lost} given up unanswered after {REPLY_TIMEOUT_S:g} s",
+              flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
+
+
+def settle(in_flight: list, now: float, timeout: float = REPLY_TIMEOUT_S) -> tuple[int, list, list]:
+    """Parameter requests ``[(future, sent)]``: how many were answered refused, the futures given up
+    (unanswered for ``timeout`` seconds) and those still awaited.
+
+    A reply can be lost (seen: a client whose first few requests got answers and then none, its
+    8 requests in flight for the rest of the phase), and a storm that waits for lost replies stops.
+    """
+    answered = [f for f, _ in in_flight if f.done()]
+    refused = sum(not f.result().results[0].successful for f in answered)
+    waiting = [(f, sent) for f, sent in in_flight if not f.done() and now - sent < timeout]
+    given_up = [f for f, sent in in_flight if not f.done() and now - sent >= timeout]
+    return refused, given_up, waiting
 
 
 # -- the watcher -----------------------------------------------------------------

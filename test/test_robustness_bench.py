@@ -50,3 +50,24 @@ def test_the_default_run_leaves_out_the_join_phase_which_can_be_asked_for():
     """``join`` only measures what a process joining the graph does to the others: asked for, not default."""
     assert "join" not in robustness.parse_args([]).phases
     assert robustness.parse_args(["--phases", "quiet,join,join"]).phases == ["quiet", "join", "join"]
+
+
+class Reply:
+    """A settled or pending SetParameters future, as far as ``settle`` looks at one."""
+
+    def __init__(self, successful=None):
+        self.successful = successful
+
+    def done(self):
+        return self.successful is not None
+
+    def result(self):
+        return type("Response", (), {"results": [type("Result", (), {"successful": self.successful})()]})()
+
+
+def test_the_storm_counts_refusals_and_gives_up_a_request_whose_reply_never_came():
+    """So lost replies cannot hold all 8 request slots and stop the storm for the rest of a phase."""
+    refused, accepted, lost, fresh = Reply(False), Reply(True), Reply(), Reply()
+    n_refused, given_up, waiting = robustness.settle(
+        [(refused, 9.0), (accepted, 9.5), (lost, 8.9), (fresh, 9.8)], now=10.0, timeout=1.0)
+    assert n_refused == 1 and given_up == [lost] and waiting == [(fresh, 9.8)]
