@@ -1,10 +1,9 @@
 #!/usr/bin/env python3
 """What a node joining the graph does to a running stream, with nothing of this package in it.
 
-A talker process publishes at ``--rate`` Hz (its wall-clock time in each
-message), this process listens, and a third process that creates one bare
-node (no publisher, no subscription) starts ``--joins`` times, one after the
-other. For each join it prints the longest gap between two received messages
+A talker process publishes at ``--rate`` Hz, this process listens, and a
+third process that creates one bare node (no publisher, no subscription)
+starts ``--joins`` times, one after the other. For each join it prints the longest gap between two received messages
 and the longest delivery (from the talker's publishing, the middleware's
 source timestamp, to reception).
 

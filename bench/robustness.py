@@ -14,7 +14,7 @@ watches the planner's ``plan`` and ``plan_status``.  Phases:
   or in none, at ``--rate`` per second;
 - ``params``: a parameter storm through the parameter service, as fast as
   the node answers (at most 8 requests in flight; one unanswered for 1 s is
-  given up, as replies can be lost):
+  given up, as some storms got a few replies and then none):
   invalid values (each must be refused) and valid ones, including
   rebuild-forcing ones (``particles`` 170 <-> 180) every few seconds;
 - ``recovered``: nothing again, to see the rate and memory come back;
@@ -35,10 +35,11 @@ is still running.
 
 The silence ends when the planner *published* its next output (the
 middleware's source timestamp), so a stall in delivering it to this process
-is not counted as the node's. Such stalls happen during ``params`` phases
-(see the README): for 290-370 ms one process's messages, or all that reach
-one process, are held back by the middleware, and the delivery column shows
-the ones this process sees.
+is not counted as the node's. Such stalls happen when a process joins the
+graph (any attack phase, and ``join``; see the README and ``join_stall.py``):
+for 260-380 ms one process's messages, or all that reach one process, are
+held back by the middleware, and the delivery column shows the ones this
+process sees.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ from pathlib import Path
 from sepso_planner.demo import processes
 from sepso_planner.demo.recorder import RECORD_QOS, STATUS_QOS, arrival_ns
 
-PHASES = ("quiet", "malformed", "heavy", "poses", "params", "recovered", "join")
+DEFAULT_PHASES = ("quiet", "malformed", "heavy", "poses", "params", "recovered")
+PHASES = (*DEFAULT_PHASES, "join")
 MARK = 789  # the attacker's frames have nanosec % 1000 == MARK, so they are told from the sim's
 ATTACKS = ("malformed", "heavy", "poses", "params", "join")
 REPLY_TIMEOUT_S = 1.0  # a parameter request unanswered this long is given up, so the storm goes on
@@ -172,8 +174,8 @@ def settle(in_flight: list, now: float, timeout: float = REPLY_TIMEOUT_S) -> tup
     """Parameter requests ``[(future, sent)]``: how many were answered refused, the futures given up
     (unanswered for ``timeout`` seconds) and those still awaited.
 
-    A reply can be lost (seen: a client whose first few requests got answers and then none, its
-    8 requests in flight for the rest of the phase), and a storm that waits for lost replies stops.
+    A reply may never come (seen: a client whose first few requests got answers and then none, its
+    8 requests in flight for the rest of the phase), and a storm that waits for it stops.
     """
     answered = [f for f, _ in in_flight if f.done()]
     refused = sum(not f.result().results[0].successful for f in answered)
@@ -311,7 +313,7 @@ def phase_figures(events, frames, t0: float, t1: float, deliveries=()) -> dict:
     outcomes = Counter(doc["status"] for *_, doc in window if doc is not None)
     plan_ms = [doc["plan_time_ms"] for *_, doc in window if doc is not None and "plan_time_ms" in doc]
     return {"plans_per_s": len(plans) / (t1 - t0), "answered_per_s": answered_per_s(frames, events, t0, t1),
-            "longest_silence_ms": 1e3 * longest, "longest_delivery_ms": 1e3 * longest_delivery_s(list(deliveries), t0, t1),
+            "longest_silence_ms": 1e3 * longest, "longest_delivery_ms": 1e3 * longest_delivery_s(deliveries, t0, t1),
             "refusals": refused,
             "plan_ms_mean": sum(plan_ms) / len(plan_ms) if plan_ms else float("nan"),
             "statuses": dict(outcomes.most_common())}
@@ -392,7 +394,7 @@ def format_row(row: dict, rss_start: float) -> str:
 
 def parse_args(argv=None) -> argparse.Namespace:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    p.add_argument("--phases", default=",".join(PHASES[:-1]),
+    p.add_argument("--phases", default=",".join(DEFAULT_PHASES),
                    help=f"comma-separated, from {', '.join(PHASES)} (default: all but join)")
     p.add_argument("--seconds", type=float, default=30.0, help="length of each phase (default 30)")
     p.add_argument("--rate", type=float, default=300.0, help="attack messages per second (default 300)")
