@@ -1,18 +1,19 @@
 #!/usr/bin/env python3
-"""What a node joining the graph does to a running stream, with nothing of this package in it.
+"""What a node joining the graph does to a running stream, with no node of this package in it.
 
 A talker process publishes at ``--rate`` Hz, this process listens, and a
 third process that creates one bare node (no publisher, no subscription)
-starts ``--joins`` times, one after the other. For each join it prints the longest gap between two received messages
-and the longest delivery (from the talker's publishing, the middleware's
-source timestamp, to reception).
+starts ``--joins`` times, one after the other. For each join it prints the
+longest gap between two received messages and the longest delivery (from the
+talker's publishing, the middleware's source timestamp, to reception).
 
-It is the check behind the robustness benchmark's 300-350 ms stalls: run
-beside no planner, it tells whether the middleware itself (here Fast DDS
-from the PyPI wheels) holds a stream back when a participant joins. Measured
-on the 2-core machine (thirteenth session, two runs of 20 joins): 2 and 3 of
-20 with a gap of 312-339 ms (279-306 ms delivery), 1.3-3.4 s after the
-joining process started; every other gap 36-40 ms.
+It is the check behind the robustness benchmark's 300-350 ms stalls. With
+``--transport shm`` (rmw_fastrtps's LOCALHOST pair) the sender opens the
+joining participant's shared-memory port; the port's health check can sleep
+333 ms there with the transport's locks held, and the stream stops. Measured
+on the 2-core machine (fourteenth session, 20 joins each): shm 3 to 5 of 20
+joins with a gap of 286-360 ms; udp (``config/fastdds_loopback_udp.xml``)
+0 of 20, every gap 36-42 ms.
 """
 
 from __future__ import annotations
@@ -22,6 +23,8 @@ import os
 import subprocess
 import sys
 import time
+
+from sepso_planner.demo import processes
 
 
 def stream_figures(received: list[tuple[float, float]], launched: float) -> dict:
@@ -102,11 +105,13 @@ def main(argv=None) -> None:
     p.add_argument("--joins", type=int, default=20)
     p.add_argument("--rate", type=float, default=30.0, help="talker rate, Hz (default 30)")
     p.add_argument("--seconds", type=float, default=8.0, help="how long each joining node lives (default 8)")
+    p.add_argument("--transport", choices=processes.TRANSPORTS, default="shm",
+                   help="shm: rmw_fastrtps's LOCALHOST shared memory and UDP (default); udp: loopback UDP alone")
     p.add_argument("--role", choices=("listen", "talk", "join"), default="listen", help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.role == "listen":
-        os.environ.setdefault("ROS_DOMAIN_ID", str(1 + os.getpid() % 200))  # the children inherit it
-        os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        print(f"transport: {args.transport}", flush=True)
+        os.environ.update(processes.node_environment(processes.unique_domain_id(), args.transport))  # children inherit
         listen(args)
     elif args.role == "talk":
         talk(args.rate)

@@ -35,11 +35,14 @@ is still running.
 
 The silence ends when the planner *published* its next output (the
 middleware's source timestamp), so a stall in delivering it to this process
-is not counted as the node's. Such stalls happen when a process joins the
-graph (any attack phase, and ``join``; see the README and ``join_stall.py``):
-for 260-380 ms one process's messages, or all that reach one process, are
-held back by the middleware, and the delivery column shows the ones this
-process sees.
+is not counted as the node's; the delivery column shows such stalls.
+
+Every process runs on ``--transport``: ``udp`` (the default, the README's
+advice) is loopback UDP alone, from ``config/fastdds_loopback_udp.xml``;
+``shm`` is rmw_fastrtps's LOCALHOST pair with shared memory, where a process
+joining the graph (any attack phase, and ``join``) can hold back one
+process's sends for about 333 ms (Fast DDS's port health check; see the
+README and ``join_stall.py``).
 """
 
 from __future__ import annotations
@@ -323,7 +326,7 @@ def run(args) -> list[dict]:
     import rclpy
 
     domain = processes.unique_domain_id()
-    os.environ.update(processes.node_environment(domain))
+    os.environ.update(processes.node_environment(domain, args.transport))  # the attacker inherits it
     overrides = {"sim": {"scenario": "paper", "rate_hz": args.frame_rate, "time_scale": 10.0, "lockstep": False},
                  "planner": {"device": args.device, "compile": not args.no_compile, "publish_markers": False,
                              "prebuilt_engines": not args.no_prebuilt}}
@@ -332,7 +335,7 @@ def run(args) -> list[dict]:
     watcher = Watcher()
     rows, windows = [], []
     try:
-        with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
+        with processes.NodeProcesses(params, args.out / "logs", domain, transport=args.transport) as nodes:
             pid = nodes.procs["planner"].pid
             deadline = time.monotonic() + args.startup_timeout
             while not watcher.ready():
@@ -399,6 +402,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--seconds", type=float, default=30.0, help="length of each phase (default 30)")
     p.add_argument("--rate", type=float, default=300.0, help="attack messages per second (default 300)")
     p.add_argument("--frame-rate", type=float, default=30.0, help="sim frames per second (default 30)")
+    p.add_argument("--transport", choices=processes.TRANSPORTS, default="udp",
+                   help="udp: loopback UDP alone (default); shm: rmw_fastrtps's LOCALHOST shared memory and UDP")
     p.add_argument("--device", default="auto")
     p.add_argument("--no-compile", action="store_true")
     p.add_argument("--no-prebuilt", action="store_true",
@@ -425,6 +430,7 @@ def main(argv=None) -> int:
     if args.attack:
         attack(args.attack, args.seconds, args.rate)
         return 0
+    print(f"transport: {args.transport}", flush=True)
     print(HEADER, flush=True)
     try:
         rows = run(args)

@@ -25,10 +25,35 @@ def unique_domain_id() -> int:
     return 1 + os.getpid() % 200
 
 
-def node_environment(domain_id: int) -> dict[str, str]:
+# How the processes of a run reach each other on this host: "shm" is rmw_fastrtps's LOCALHOST pair (shared memory
+# and loopback UDP); "udp" is loopback UDP alone, from the shipped Fast DDS profile.
+TRANSPORTS = ("shm", "udp")
+LOOPBACK_UDP_PROFILE = "fastdds_loopback_udp.xml"
+
+
+def loopback_udp_environment() -> dict[str, str]:
+    """The variables that put a process on loopback UDP without shared memory (``config/fastdds_loopback_udp.xml``).
+
+    Shared memory is what stalls a process's sends for about 333 ms when a participant joins (its port health
+    check; README, Middleware). The discovery range must be SYSTEM_DEFAULT: under LOCALHOST rmw_fastrtps_cpp
+    puts its own shared-memory transport back. Both profile variables are set: Fast DDS 2 reads the first, 3 the
+    second."""
+    profile = str(shipped_file(LOOPBACK_UDP_PROFILE, what="Fast DDS profile"))
+    return {"ROS_AUTOMATIC_DISCOVERY_RANGE": "SYSTEM_DEFAULT",
+            "FASTRTPS_DEFAULT_PROFILES_FILE": profile, "FASTDDS_DEFAULT_PROFILES_FILE": profile}
+
+
+def node_environment(domain_id: int, transport: str = "shm") -> dict[str, str]:
+    """The environment of a run's processes: its own domain, discovery on this host only, unbuffered output, and
+    the ``transport`` (one of :data:`TRANSPORTS`)."""
+    if transport not in TRANSPORTS:
+        raise ValueError(f"transport must be one of {TRANSPORTS}, not {transport!r}")
     env = dict(os.environ)
     env["ROS_DOMAIN_ID"] = str(domain_id)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    if transport == "udp":
+        env.update(loopback_udp_environment())
+    else:
+        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env["PYTHONUNBUFFERED"] = "1"
     return env
 
@@ -68,13 +93,14 @@ def planner_parameter(params_file: Path, name: str):
 class NodeProcesses:
     """The sim and planner processes of one run; a context manager that always stops them."""
 
-    def __init__(self, params_file: Path, log_dir: Path, domain_id: int, nodes=tuple(NODES)):
+    def __init__(self, params_file: Path, log_dir: Path, domain_id: int, nodes=tuple(NODES), transport: str = "shm"):
         self.params_file, self.log_dir, self.domain_id, self.nodes = params_file, log_dir, domain_id, nodes
+        self.transport = transport
         self.procs: dict[str, subprocess.Popen] = {}
 
     def __enter__(self) -> "NodeProcesses":
         self.log_dir.mkdir(parents=True, exist_ok=True)
-        env = node_environment(self.domain_id)
+        env = node_environment(self.domain_id, self.transport)
         for name in self.nodes:
             log = open(self.log_dir / f"{name}.log", "w")
             cmd = [sys.executable, "-m", NODES[name], "--ros-args", "--params-file", str(self.params_file)]
