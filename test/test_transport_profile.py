@@ -1,5 +1,6 @@
-"""The loopback-UDP transport: the shipped Fast DDS profile, the environment that selects it, and two processes
-on it that talk with no shared-memory transport in either (the one that stalls sends when a node joins)."""
+"""The loopback-UDP transport: the shipped Fast DDS profile, the environment that selects it, and processes on it
+that talk, to each other and to processes on rmw_fastrtps's LOCALHOST pair, with no shared-memory transport of
+their own (the one that stalls sends when a node joins)."""
 
 import json
 import subprocess
@@ -69,17 +70,19 @@ def test_an_unknown_transport_is_refused_by_name():
         processes.node_environment(7, "tcp")
 
 
-@pytest.mark.parametrize("transport", processes.TRANSPORTS)
-def test_two_processes_talk_and_only_shm_runs_shared_memory_threads(transport):
-    env = processes.node_environment(processes.unique_domain_id(), transport)
-    talker = subprocess.Popen([sys.executable, "-c", CHILD, "talk"], env=env)
+@pytest.mark.parametrize("talker", processes.TRANSPORTS)
+@pytest.mark.parametrize("listener", processes.TRANSPORTS)
+def test_processes_talk_on_either_transport_and_only_shm_runs_shared_memory_threads(talker, listener):
+    """A stack may move only some nodes to the profile: they still find and hear the others, both ways."""
+    domain = processes.unique_domain_id()
+    talking = subprocess.Popen([sys.executable, "-c", CHILD, "talk"], env=processes.node_environment(domain, talker))
     try:
-        out = subprocess.run([sys.executable, "-c", CHILD, "listen"], env=env, capture_output=True, text=True,
-                             timeout=60, check=True).stdout
+        out = subprocess.run([sys.executable, "-c", CHILD, "listen"], env=processes.node_environment(domain, listener),
+                             capture_output=True, text=True, timeout=60, check=True).stdout
     finally:
-        talker.kill()
-        talker.wait()
+        talking.kill()
+        talking.wait()
     report = json.loads(out.strip().splitlines()[-1])
     assert report["received"], report
     assert any(n.startswith("dds.udp") for n in report["threads"]), report
-    assert any(n.startswith("dds.shm") for n in report["threads"]) == (transport == "shm"), report
+    assert any(n.startswith("dds.shm") for n in report["threads"]) == (listener == "shm"), report
