@@ -3,6 +3,7 @@ that talk, to each other and to processes on rmw_fastrtps's LOCALHOST pair, with
 their own (the one that stalls sends when a node joins)."""
 
 import json
+import signal
 import subprocess
 import sys
 import textwrap
@@ -37,6 +38,16 @@ CHILD = textwrap.dedent("""
         names = [open(f"/proc/self/task/{t}/comm").read().strip() for t in os.listdir("/proc/self/task")]
         print(json.dumps({"received": bool(got), "threads": sorted(n for n in names if n.startswith("dds."))}))
 """)
+
+
+def stop(process: subprocess.Popen) -> None:
+    """Interrupt a child and wait for it, so that its middleware removes its shared-memory files; kill it if stuck."""
+    process.send_signal(signal.SIGINT)
+    try:
+        process.wait(10)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
 
 
 def default_participant(profile_path: str):
@@ -80,8 +91,7 @@ def test_processes_talk_on_either_transport_and_only_shm_runs_shared_memory_thre
         out = subprocess.run([sys.executable, "-c", CHILD, "listen"], env=processes.node_environment(domain, listener),
                              capture_output=True, text=True, timeout=60, check=True).stdout
     finally:
-        talking.kill()
-        talking.wait()
+        stop(talking)
     report = json.loads(out.strip().splitlines()[-1])
     assert report["received"], report
     assert any(n.startswith("dds.udp") for n in report["threads"]), report
