@@ -71,9 +71,12 @@ def test_udp_environment_selects_the_shipped_profile_outside_the_localhost_range
     assert [a.text for a in transport.findall("f:interfaceWhiteList/f:address", NS)] == ["127.0.0.1"]
 
 
-def test_shared_memory_environment_keeps_the_localhost_range(monkeypatch):
-    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE", raising=False)
+def test_shared_memory_environment_is_the_localhost_range_even_from_a_shell_on_the_profile(monkeypatch):
+    for name, value in processes.loopback_udp_environment().items():
+        monkeypatch.setenv(name, value)
     assert processes.node_environment(7)["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
+    monkeypatch.delenv("ROS_AUTOMATIC_DISCOVERY_RANGE")
+    assert processes.node_environment(7, "shm")["ROS_AUTOMATIC_DISCOVERY_RANGE"] == "LOCALHOST"
 
 
 def test_an_unknown_transport_is_refused_by_name():

@@ -45,7 +45,10 @@ def loopback_udp_environment() -> dict[str, str]:
 
 def node_environment(domain_id: int, transport: str = "shm") -> dict[str, str]:
     """The environment of a run's processes: its own domain, discovery on this host only, unbuffered output, and
-    the ``transport`` (one of :data:`TRANSPORTS`)."""
+    the ``transport`` (one of :data:`TRANSPORTS`).
+
+    "shm" sets the LOCALHOST range whatever the caller's environment says: under it rmw_fastrtps_cpp always runs
+    its shared-memory pair, so a shell that exported the profile (README, Middleware) still gets what it asked."""
     if transport not in TRANSPORTS:
         raise ValueError(f"transport must be one of {TRANSPORTS}, not {transport!r}")
     env = dict(os.environ)
@@ -53,7 +56,7 @@ def node_environment(domain_id: int, transport: str = "shm") -> dict[str, str]:
     if transport == "udp":
         env.update(loopback_udp_environment())
     else:
-        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+        env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     env["PYTHONUNBUFFERED"] = "1"
     return env
 
