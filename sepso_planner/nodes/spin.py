@@ -6,6 +6,7 @@ import faulthandler
 import os
 import signal
 import sys
+import threading
 from typing import Callable
 
 import rclpy
@@ -29,15 +30,30 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_
     callback cut short by the shutdown is part of the stop, not a failure.
     SIGUSR1 prints every thread's stack to stderr and the node goes on
     (``faulthandler``, which needs no GIL): to see what a node gone quiet is doing.
+
+    SIGINT is noted before its ``KeyboardInterrupt``: one that lands while rclpy
+    converts a taken message comes back as pybind11's "Unable to convert call
+    argument" ``RuntimeError`` (seen once in CI: both nodes of a demo exited 1),
+    and that too is a normal stop once SIGINT has come.
     """
     if hasattr(signal, "SIGUSR1"):
         faulthandler.register(signal.SIGUSR1, all_threads=True, chain=False)
+    signal.signal(signal.SIGINT, _interrupted)  # before rclpy.init, whose own handler then calls this one
     code = _spin(make_node, args)
     if exit_at_once:
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
     return code
+
+
+_SIGINT = threading.Event()  # set once SIGINT has come: what fails after it is part of the stop
+
+
+def _interrupted(signum, frame) -> None:
+    """The SIGINT handler: note the interrupt, then raise ``KeyboardInterrupt`` as Python's default does."""
+    _SIGINT.set()
+    raise KeyboardInterrupt
 
 
 def _spin(make_node: Callable[[], Node], args: list[str] | None) -> int:
@@ -57,7 +73,7 @@ def _spin(make_node: Callable[[], Node], args: list[str] | None) -> int:
     except Exception:
         # SIGTERM shuts the context down from the signal handler, so a callback
         # still running fails to publish (RCLError): part of a normal stop.
-        if rclpy.ok():
+        if rclpy.ok() and not _SIGINT.is_set():
             raise
     finally:
         if node is not None:
