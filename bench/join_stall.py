@@ -51,14 +51,21 @@ def talk(rate: float) -> None:
     rclpy.try_shutdown()
 
 
+def spin_for(node, seconds: float) -> None:
+    """Run ``node``'s callbacks for ``seconds``."""
+    import rclpy
+
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.01)
+
+
 def join(seconds: float) -> None:
     import rclpy
 
     rclpy.init()
     node = rclpy.create_node("join_stall_joiner")
-    deadline = time.monotonic() + seconds
-    while time.monotonic() < deadline:
-        rclpy.spin_once(node, timeout_sec=0.01)
+    spin_for(node, seconds)
     node.destroy_node()
     rclpy.try_shutdown()
 
@@ -77,19 +84,14 @@ def listen(args) -> None:
     node.create_subscription(String, "join_stall", on_message, 10)
     talker = subprocess.Popen([sys.executable, __file__, "--role", "talk", "--rate", str(args.rate)])
 
-    def spin_for(seconds: float) -> None:
-        deadline = time.monotonic() + seconds
-        while time.monotonic() < deadline:
-            rclpy.spin_once(node, timeout_sec=0.01)
-
     try:
-        spin_for(5.0)  # the talker's start-up and discovery
+        spin_for(node, 5.0)  # the talker's start-up and discovery
         print(f"{'join':>4} {'gap ms':>8} {'at s':>6} {'delivery ms':>12}", flush=True)
         for k in range(args.joins):
             received.clear()
             launched = time.time()
             joiner = subprocess.Popen([sys.executable, __file__, "--role", "join", "--seconds", str(args.seconds)])
-            spin_for(args.seconds + 2.0)
+            spin_for(node, args.seconds + 2.0)
             joiner.wait()
             f = stream_figures(received, launched)
             print(f"{k:4d} {f['gap_ms']:8.0f} {f['gap_at_s']:6.2f} {f['delivery_ms']:12.0f}", flush=True)
