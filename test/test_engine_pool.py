@@ -35,11 +35,13 @@ class Builds:
         self.release = threading.Event()
         self.built: list[tuple[int, dict]] = []
         self.beside: list[bool] = []  # for each build, whether the pool said it runs beside planning
+        self.paces: list = []  # for each build, the pace it was given
         self.reports = []
         self.done = threading.Condition()
 
-    def __call__(self, values: dict, capacity: int, beside_planning: bool) -> FakeEngine:
+    def __call__(self, values: dict, capacity: int, beside_planning: bool, pace) -> FakeEngine:
         self.beside.append(beside_planning)
+        self.paces.append(pace)
         if capacity > self.instant:
             assert self.release.wait(10.0), "test never released the build"
         if capacity == self.fail:
@@ -82,6 +84,7 @@ def test_start_builds_the_whole_ladder_before_the_first_plan():
     assert pool.capacities == [32, 256, 1024] and pool.building() == [] and progress == [32, 256, 1024]
     assert builds.reports == []  # nothing was built off the caller's thread
     assert builds.beside == [False, False, False]  # nothing plans yet: the build may take the whole process
+    assert builds.paces == [None, None, None]  # and need not wait for a plan to end
 
 
 def test_a_scene_beyond_every_built_engine_gets_none_at_once_and_its_engine_is_built(builds):
@@ -165,7 +168,7 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
 
     seen = []
 
-    def build(values, capacity, beside_planning):
+    def build(values, capacity, beside_planning, pace):
         seen.append((inductor_config.compile_threads, sys.getswitchinterval()))
         return FakeEngine(values, capacity)
 
@@ -180,6 +183,41 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
         time.sleep(0.01)
     assert reports and seen[1][0] == 1 and seen[1][1] <= 0.0005
     assert (inductor_config.compile_threads, sys.getswitchinterval()) == before
+
+
+def test_a_build_beside_planning_is_paced_by_the_end_of_the_next_plan():
+    """A stored engine's load waits for a plan to end before each GIL stretch, and no longer than a timeout."""
+    from sepso_planner.nodes import engine_pool
+
+    paced = threading.Event()
+    waits = []
+
+    def build(values, capacity, beside_planning, pace):
+        if pace is not None:
+            t0 = time.monotonic()
+            pace()  # a plan ends while this waits: it returns at once
+            waits.append(time.monotonic() - t0)
+            paced.set()
+            t0 = time.monotonic()
+            pace()  # no plan ends: it returns after the timeout
+            waits.append(time.monotonic() - t0)
+        return FakeEngine(values, capacity)
+
+    reports = []
+    pool = EnginePool(build, apply, {}, on_built=reports.append)
+    pool.start([32])
+    pool.plan_ended()  # a plan that ended before the load began does not count
+    assert pool.engine_for(100) is None
+    time.sleep(0.1)
+    assert not paced.is_set()  # still waiting for a plan
+    pool.plan_ended()
+    assert paced.wait(5.0)
+    deadline = time.monotonic() + 10.0
+    while not reports and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert reports and not reports[0].error
+    assert waits[0] >= 0.09 and waits[0] < engine_pool.PACE_TIMEOUT_S
+    assert engine_pool.PACE_TIMEOUT_S <= waits[1] < engine_pool.PACE_TIMEOUT_S + 0.5
 
 
 def test_each_build_on_the_worker_hands_the_memory_its_warm_up_freed_back(builds, monkeypatch):

@@ -172,4 +172,5 @@ def test_sigusr1_prints_every_threads_stack_and_the_node_goes_on(tmp_path):
         proc.send_signal(signal.SIGINT)
         code = proc.wait(timeout=30)
     text = (tmp_path / "sim.log").read_text()
-    assert code == 0 and "thread 0x" in text.lower() and "most recent call first" in text
+    assert code == 0 and "Thread 0x" in text and "(MainThread), most recent call last" in text
+    assert "sim_node.py" in text  # the main thread's stack reaches the node's own code

@@ -9,6 +9,8 @@ sources, so any change to what was compiled is a new entry; AT, PI, penalty
 and prediction numbers are tensors or host-side settings and share an entry.
 
 - :meth:`EngineStore.load` gives the entry's functions, or None if there is none;
+  a ``pace`` callable, called before each function is read, lets a planner in
+  the same process keep its frames (see :meth:`EngineStore.load`);
 - :meth:`EngineStore.build` makes the entry in a child process
   (:mod:`sepso_planner.engine.aot_build`) and loads it: the calling thread
   only waits, without the GIL, so a planner in the same process keeps planning.
@@ -36,6 +38,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import torch
 
@@ -50,6 +53,7 @@ MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
 BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
 ENGINE_SOURCES = Path(__file__).parent
 UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
+Pace = Callable[[], None]  # returns when the caller's process may spend a GIL stretch (see EngineStore.load)
 
 
 class EngineStoreError(RuntimeError):
@@ -143,8 +147,16 @@ class EngineStore:
         """Whether the entry for ``config`` and ``scene`` is stored (nothing is loaded to say so)."""
         return self._complete(self._folder(config, scene))
 
-    def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
-        """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
+    def load(self, config: PlannerConfig, scene: Scene, pace: Pace | None = None) -> EngineFunctions | None:
+        """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored.
+
+        ``pace()`` is called before each function is read. Reading one holds
+        the GIL in long stretches that no thread can interrupt: Python's
+        ``compile()`` of the wrapper code torch generated, 12 ms for the
+        polish's 563 kB alone and about 20 ms beside a planning thread (2-core
+        CPU, 1024 edges). The node's pace waits for a plan to end, so that
+        stretch falls in the idle part of a frame instead of delaying one.
+        """
         folder = self._folder(config, scene)
         if folder in _LOADED:
             return _LOADED[folder]
@@ -156,13 +168,15 @@ class EngineStore:
             pass
         loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
+            if pace is not None:
+                pace()
             with open(folder / f"{name}.bin", "rb") as fh:
                 loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
         _LOADED[folder] = EngineFunctions(*loaded)
         return _LOADED[folder]
 
-    def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene) -> EngineFunctions:
-        """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it."""
+    def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene, pace: Pace | None = None) -> EngineFunctions:
+        """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it (paced by ``pace``)."""
         threads = torch.get_num_threads()
         key = StoreKey.of(config, scene, threads)
         self.root.mkdir(parents=True, exist_ok=True)
@@ -178,7 +192,7 @@ class EngineStore:
             except OSError:  # another process stored it first: theirs is as good
                 pass
         self._prune()
-        functions = self.load(config, scene)
+        functions = self.load(config, scene, pace)
         if functions is None:
             raise EngineStoreError(f"the entry {key.name} was built but cannot be found under {self.root}")
         return functions

@@ -22,7 +22,10 @@ The build function is told whether it runs beside planning: the node's then
 compiles in a child process (:mod:`sepso_planner.engine.engine_store`), so the
 worker thread only waits, without the GIL; a compile that does run in this
 process anyway (prebuilt engines off, or the child failed) gets the settings
-below.
+below.  Beside planning it also gets a pace: loading a stored engine holds the
+GIL in stretches of up to about 20 ms, so the loader waits before each one for
+the planning thread to say a plan has just ended (:meth:`EnginePool.plan_ended`),
+and the stretch falls in the idle part of a frame.
 
 No rclpy here: the node passes the build function and the wake-up callback.
 """
@@ -59,7 +62,12 @@ BUILD_COMPILE_THREADS = 1
 # warm store: +8.1 MiB after one particle count's three engines loaded, +1.1 MiB once trimmed).
 _MALLOC_TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None) if sys.platform.startswith("linux") else None
 
-Build = Callable[[dict, int, bool], Planner]  # (parameter values, edge capacity, beside planning) -> a warmed-up engine
+# How long the loader waits for a plan to end before it goes on anyway: a node with no frames coming has
+# nothing to keep the GIL from, and a stored engine (three functions) then loads within a second.
+PACE_TIMEOUT_S = 0.25
+
+Pace = Callable[[], None]
+Build = Callable[[dict, int, bool, "Pace | None"], Planner]  # (values, edge capacity, beside planning, pace) -> an engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
 
 
@@ -90,6 +98,7 @@ class EnginePool:
         self._failed: dict[int, str] = {}  # capacity -> why its build failed (this generation)
         self._last: Planner | None = None  # the engine of the last plan: its PI memory moves on
         self._jobs: queue.Queue = queue.Queue()
+        self._plan_end = threading.Event()  # set by the planning thread when a plan has just ended
         # A daemon thread: an interrupted node must not wait for a compile to finish before it exits.
         self._worker = threading.Thread(target=self._work, name="engine-build", daemon=True)
         self._worker.start()
@@ -104,7 +113,7 @@ class EnginePool:
         t0 = time.perf_counter()
         for capacity in sorted(set(capacities)):
             t = time.perf_counter()
-            engine = self._build(self._values, capacity, False)
+            engine = self._build(self._values, capacity, False, None)
             with self._lock:
                 self._engines[capacity] = engine
             if progress is not None:
@@ -180,6 +189,10 @@ class EnginePool:
         with self._lock:
             return self._failed.get(edge_capacity_for(num_edges, minimum=min(self._engines)), "")
 
+    def plan_ended(self) -> None:
+        """The planning thread has just answered a frame: the idle part of its frame period begins."""
+        self._plan_end.set()
+
     def close(self) -> None:
         """Stop taking builds; the one in progress, if any, finishes on its daemon thread."""
         self._jobs.put(None)
@@ -191,6 +204,12 @@ class EnginePool:
         if (generation, capacity) not in self._queued:
             self._queued.add((generation, capacity))
             self._jobs.put((generation, capacity))
+
+    def _pace(self) -> None:
+        """Return when the next plan ends (at most :data:`PACE_TIMEOUT_S`): the worker's next GIL stretch then
+        delays no frame as long as it is shorter than the frame's idle time."""
+        self._plan_end.clear()
+        self._plan_end.wait(PACE_TIMEOUT_S)
 
     def _swap_if_complete(self) -> None:
         """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""
@@ -211,7 +230,7 @@ class EnginePool:
             t0 = time.perf_counter()
             with _beside_planning():
                 try:
-                    engine, error = self._build(values, capacity, True), ""
+                    engine, error = self._build(values, capacity, True, self._pace), ""
                 except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
                     engine, error = None, f"{type(exc).__name__}: {exc}"
             seconds = time.perf_counter() - t0

@@ -503,6 +503,14 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
     # -- planning ------------------------------------------------------------
 
     def _plan(self, header: Header) -> None:
+        """Answer the frame ``header``, then tell the engine pool: a loader beside planning waits for that."""
+        try:
+            self._plan_frame(header)
+        finally:
+            if self._pool is not None:
+                self._pool.plan_ended()
+
+    def _plan_frame(self, header: Header) -> None:
         """Plan on the latest good scene, start and goal; publish the path (if free) and its status."""
         frame = stamp_tuple(header.stamp)
         if self._start is None or self._goal is None:

@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import faulthandler
 import os
 import signal
 import sys
 import threading
+import traceback
 from typing import Callable
 
 import rclpy
@@ -28,8 +28,8 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_
     ``ValueError`` raised while building the node (a bad parameter or scenario
     file) is printed as one line and gives exit code 2.  An error raised by a
     callback cut short by the shutdown is part of the stop, not a failure.
-    SIGUSR1 prints every thread's stack to stderr and the node goes on
-    (``faulthandler``, which needs no GIL): to see what a node gone quiet is doing.
+    SIGUSR1 prints every thread's stack to stderr and the node goes on: to
+    see what a node gone quiet is doing (see :func:`_print_stacks`).
 
     SIGINT is noted before its ``KeyboardInterrupt``: one that lands while rclpy
     converts a taken message comes back as pybind11's "Unable to convert call
@@ -37,7 +37,7 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_
     and that too is a normal stop once SIGINT has come.
     """
     if hasattr(signal, "SIGUSR1"):
-        faulthandler.register(signal.SIGUSR1, all_threads=True, chain=False)
+        signal.signal(signal.SIGUSR1, _print_stacks)
     signal.signal(signal.SIGINT, _interrupted)  # before rclpy.init, whose own handler then calls this one
     code = _spin(make_node, args)
     if exit_at_once:
@@ -48,6 +48,24 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None, exit_
 
 
 _SIGINT = threading.Event()  # set once SIGINT has come: what fails after it is part of the stop
+
+
+def _print_stacks(signum, frame) -> None:
+    """The SIGUSR1 handler: every thread's stack, most recent call last, to stderr.
+
+    It runs in the main thread at its next Python step, under the GIL, so it
+    never reads a frame that another thread is changing. ``faulthandler``'s
+    dump, which reads them without the GIL the moment the signal comes, killed
+    the planner twice in five storms (a segfault in libpython while a worker
+    thread loaded an engine).
+    """
+    names = {t.ident: t.name for t in threading.enumerate()}
+    lines = []
+    for ident, stack in sys._current_frames().items():
+        lines.append(f"Thread {ident:#x} ({names.get(ident, '?')}), most recent call last:\n")
+        lines.extend(traceback.format_stack(stack))
+    sys.stderr.write("".join(lines) + "\n")
+    sys.stderr.flush()
 
 
 def _interrupted(signum, frame) -> None:
