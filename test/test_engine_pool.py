@@ -185,39 +185,56 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
     assert (inductor_config.compile_threads, sys.getswitchinterval()) == before
 
 
-def test_a_build_beside_planning_is_paced_by_the_end_of_the_next_plan():
-    """A stored engine's load waits for a plan to end before each GIL stretch, and no longer than a timeout."""
+def test_a_read_beside_planning_starts_when_a_plan_ends_and_the_next_plan_waits_for_it():
+    """A stored engine's functions are read between plans, not while one runs: sharing the GIL with a
+    read made plans 5-8x slower."""
     from sepso_planner.nodes import engine_pool
 
-    paced = threading.Event()
-    waits = []
+    reading, release, again, log = threading.Event(), threading.Event(), threading.Event(), []
 
     def build(values, capacity, beside_planning, pace):
         if pace is not None:
+            with pace():  # a plan ends while this waits: the read begins at once
+                log.append("read")
+                reading.set()
+                assert release.wait(5.0)
+            assert again.wait(5.0)
             t0 = time.monotonic()
-            pace()  # a plan ends while this waits: it returns at once
-            waits.append(time.monotonic() - t0)
-            paced.set()
-            t0 = time.monotonic()
-            pace()  # no plan ends: it returns after the timeout
-            waits.append(time.monotonic() - t0)
+            with pace():  # no plan ends: the read begins after the timeout
+                log.append(("waited", time.monotonic() - t0))
         return FakeEngine(values, capacity)
 
     reports = []
     pool = EnginePool(build, apply, {}, on_built=reports.append)
     pool.start([32])
-    pool.plan_ended()  # a plan that ended before the load began does not count
+    said = lambda: log.append("said")  # noqa: E731 - what the node publishes: ENGINE_LOADING
+    with pool.planning(on_wait=said):
+        log.append("plan before")  # a plan that ended before the read was due does not count
     assert pool.engine_for(100) is None
     time.sleep(0.1)
-    assert not paced.is_set()  # still waiting for a plan
-    pool.plan_ended()
-    assert paced.wait(5.0)
+    assert not reading.is_set()  # still waiting for a plan to end
+    with pool.planning(on_wait=said):
+        log.append("plan")
+    assert reading.wait(5.0)
+    planned = threading.Event()
+
+    def plan():
+        with pool.planning(on_wait=said):
+            log.append("plan during the read")
+        planned.set()
+
+    threading.Thread(target=plan).start()
+    assert not planned.wait(0.1)  # the plan waits for the read
+    release.set()
+    assert planned.wait(5.0)
+    again.set()
     deadline = time.monotonic() + 10.0
     while not reports and time.monotonic() < deadline:
         time.sleep(0.01)
     assert reports and not reports[0].error
-    assert waits[0] >= 0.09 and waits[0] < engine_pool.PACE_TIMEOUT_S
-    assert engine_pool.PACE_TIMEOUT_S <= waits[1] < engine_pool.PACE_TIMEOUT_S + 0.5
+    # only the plan that had to wait for a read says so
+    assert log[:5] == ["plan before", "plan", "read", "said", "plan during the read"]
+    assert engine_pool.PACE_TIMEOUT_S <= log[5][1] < engine_pool.PACE_TIMEOUT_S + 0.5
 
 
 def test_each_build_on_the_worker_hands_the_memory_its_warm_up_freed_back(builds, monkeypatch):

@@ -71,8 +71,10 @@ def test_a_stored_engine_loads_in_a_fraction_of_its_build_and_once_per_process(b
     assert not any(p.name.startswith(".building-") for p in store.root.iterdir())
 
 
-def test_a_paced_load_asks_its_pace_before_reading_each_function(built, monkeypatch):
-    """Reading a function holds the GIL for up to about 20 ms: the node's pace puts each read after a plan."""
+def test_a_paced_load_reads_each_function_inside_its_pace(built, monkeypatch):
+    """Reading a function is 11-29 ms of GIL-bound Python: the node's pace keeps plans out of each read."""
+    import contextlib
+
     store, _, _ = built
     monkeypatch.setattr(engine_store, "_LOADED", {})  # as in a process that has not loaded it yet
     order = []
@@ -82,11 +84,17 @@ def test_a_paced_load_asks_its_pace_before_reading_each_function(built, monkeypa
         order.append(os.path.basename(fh.name))
         return read(fh, **kwargs)
 
+    @contextlib.contextmanager
+    def pace():
+        order.append("(")
+        yield
+        order.append(")")
+
     monkeypatch.setattr(torch.compiler, "load_compiled_function", reading)
-    functions = store.load(CONFIG, WARMUP, pace=lambda: order.append("pace"))
+    functions = store.load(CONFIG, WARMUP, pace=pace)
     assert functions is not None
-    assert order == ["pace", "step.bin", "pace", "kernel.bin", "pace", "polish.bin"]
-    assert store.load(CONFIG, WARMUP, pace=lambda: order.append("pace")) is functions and len(order) == 6  # loaded once
+    assert order == ["(", "step.bin", ")", "(", "kernel.bin", ")", "(", "polish.bin", ")"]
+    assert store.load(CONFIG, WARMUP, pace=pace) is functions and len(order) == 9  # loaded once
 
 
 def test_settings_applied_at_run_time_share_an_entry_and_compiled_ones_do_not():

@@ -9,8 +9,8 @@ sources, so any change to what was compiled is a new entry; AT, PI, penalty
 and prediction numbers are tensors or host-side settings and share an entry.
 
 - :meth:`EngineStore.load` gives the entry's functions, or None if there is none;
-  a ``pace`` callable, called before each function is read, lets a planner in
-  the same process keep its frames (see :meth:`EngineStore.load`);
+  with a ``pace``, each function is read inside ``pace()``, a context that
+  lets a planner in the same process keep its frames (see :meth:`EngineStore.load`);
 - :meth:`EngineStore.build` makes the entry in a child process
   (:mod:`sepso_planner.engine.aot_build`) and loads it: the calling thread
   only waits, without the GIL, so a planner in the same process keeps planning.
@@ -25,6 +25,7 @@ processes building the same entry never see half of one; past
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
@@ -38,7 +39,7 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable
+from typing import Callable, ContextManager
 
 import torch
 
@@ -53,7 +54,7 @@ MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
 BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
 ENGINE_SOURCES = Path(__file__).parent
 UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
-Pace = Callable[[], None]  # returns when the caller's process may spend a GIL stretch (see EngineStore.load)
+Pace = Callable[[], ContextManager]  # entered when the caller's process may spend a stretch of GIL (see EngineStore.load)
 
 
 class EngineStoreError(RuntimeError):
@@ -150,12 +151,13 @@ class EngineStore:
     def load(self, config: PlannerConfig, scene: Scene, pace: Pace | None = None) -> EngineFunctions | None:
         """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored.
 
-        ``pace()`` is called before each function is read. Reading one holds
-        the GIL in long stretches that no thread can interrupt: Python's
-        ``compile()`` of the wrapper code torch generated, 12 ms for the
-        polish's 563 kB alone and about 20 ms beside a planning thread (2-core
-        CPU, 1024 edges). The node's pace waits for a plan to end, so that
-        stretch falls in the idle part of a frame instead of delaying one.
+        Each function is read inside ``pace()``. Reading one takes 11-29 ms of
+        GIL-bound Python (the polish's 29 ms include ``compile()`` of the
+        563 kB of wrapper code torch generated, 12 ms that no thread can
+        interrupt; 2-core CPU, 1024 edges). Beside a planning thread the two
+        share the GIL and a plan took 69-115 ms instead of 14; the node's pace
+        starts a read when a plan has ended and keeps the next plan waiting
+        until it is done.
         """
         folder = self._folder(config, scene)
         if folder in _LOADED:
@@ -168,9 +170,7 @@ class EngineStore:
             pass
         loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
-            if pace is not None:
-                pace()
-            with open(folder / f"{name}.bin", "rb") as fh:
+            with pace() if pace is not None else contextlib.nullcontext(), open(folder / f"{name}.bin", "rb") as fh:
                 loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
         _LOADED[folder] = EngineFunctions(*loaded)
         return _LOADED[folder]

@@ -22,10 +22,12 @@ The build function is told whether it runs beside planning: the node's then
 compiles in a child process (:mod:`sepso_planner.engine.engine_store`), so the
 worker thread only waits, without the GIL; a compile that does run in this
 process anyway (prebuilt engines off, or the child failed) gets the settings
-below.  Beside planning it also gets a pace: loading a stored engine holds the
-GIL in stretches of up to about 20 ms, so the loader waits before each one for
-the planning thread to say a plan has just ended (:meth:`EnginePool.plan_ended`),
-and the stretch falls in the idle part of a frame.
+below.  Beside planning it also gets a pace: reading a stored engine's function
+is 11-29 ms of GIL-bound Python, and beside it a plan that shares the GIL took
+69-115 ms instead of 14.  So the loader reads one function at a time, starting
+when a plan has ended, and a plan (:meth:`EnginePool.planning`) waits for a
+read in progress: a frame is delayed by what the read takes past the frame's
+idle time instead of planned several times slower.
 
 No rclpy here: the node passes the build function and the wake-up callback.
 """
@@ -39,7 +41,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, ContextManager
 
 from torch._inductor import config as inductor_config
 
@@ -62,11 +64,11 @@ BUILD_COMPILE_THREADS = 1
 # warm store: +8.1 MiB after one particle count's three engines loaded, +1.1 MiB once trimmed).
 _MALLOC_TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None) if sys.platform.startswith("linux") else None
 
-# How long the loader waits for a plan to end before it goes on anyway: a node with no frames coming has
+# How long the loader waits for a plan to end before it reads anyway: a node with no frames coming has
 # nothing to keep the GIL from, and a stored engine (three functions) then loads within a second.
 PACE_TIMEOUT_S = 0.25
 
-Pace = Callable[[], None]
+Pace = Callable[[], ContextManager]
 Build = Callable[[dict, int, bool, "Pace | None"], Planner]  # (values, edge capacity, beside planning, pace) -> an engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
 
@@ -99,6 +101,7 @@ class EnginePool:
         self._last: Planner | None = None  # the engine of the last plan: its PI memory moves on
         self._jobs: queue.Queue = queue.Queue()
         self._plan_end = threading.Event()  # set by the planning thread when a plan has just ended
+        self._exclusive = threading.Lock()  # held by a plan, or by the worker reading a stored function
         # A daemon thread: an interrupted node must not wait for a compile to finish before it exits.
         self._worker = threading.Thread(target=self._work, name="engine-build", daemon=True)
         self._worker.start()
@@ -189,9 +192,20 @@ class EnginePool:
         with self._lock:
             return self._failed.get(edge_capacity_for(num_edges, minimum=min(self._engines)), "")
 
-    def plan_ended(self) -> None:
-        """The planning thread has just answered a frame: the idle part of its frame period begins."""
-        self._plan_end.set()
+    @contextlib.contextmanager
+    def planning(self, on_wait: Callable[[], None] | None = None):
+        """Around a plan on the planning thread: it waits for a stored function being read (calling
+        ``on_wait`` first, so the node can say so), and a read waits for it; when it ends, the idle
+        part of the frame begins and a waiting read starts."""
+        if not self._exclusive.acquire(blocking=False):
+            if on_wait is not None:
+                on_wait()
+            self._exclusive.acquire()
+        try:
+            yield
+        finally:
+            self._exclusive.release()
+            self._plan_end.set()
 
     def close(self) -> None:
         """Stop taking builds; the one in progress, if any, finishes on its daemon thread."""
@@ -205,11 +219,14 @@ class EnginePool:
             self._queued.add((generation, capacity))
             self._jobs.put((generation, capacity))
 
-    def _pace(self) -> None:
-        """Return when the next plan ends (at most :data:`PACE_TIMEOUT_S`): the worker's next GIL stretch then
-        delays no frame as long as it is shorter than the frame's idle time."""
+    @contextlib.contextmanager
+    def _pace(self):
+        """Around one read on the worker: it starts when the next plan ends (or after :data:`PACE_TIMEOUT_S`
+        without one), and the plan after it waits until it is done."""
         self._plan_end.clear()
         self._plan_end.wait(PACE_TIMEOUT_S)
+        with self._exclusive:
+            yield
 
     def _swap_if_complete(self) -> None:
         """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""

@@ -503,14 +503,6 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
     # -- planning ------------------------------------------------------------
 
     def _plan(self, header: Header) -> None:
-        """Answer the frame ``header``, then tell the engine pool: a loader beside planning waits for that."""
-        try:
-            self._plan_frame(header)
-        finally:
-            if self._pool is not None:
-                self._pool.plan_ended()
-
-    def _plan_frame(self, header: Header) -> None:
         """Plan on the latest good scene, start and goal; publish the path (if free) and its status."""
         frame = stamp_tuple(header.stamp)
         if self._start is None or self._goal is None:
@@ -533,7 +525,10 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         engine = self._engine_for(scene, header)
         if engine is None:
             return
-        result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
+        loading = functools.partial(self._status, NodeStatus.ENGINE_LOADING, frame,
+                                    "an engine being loaded beside planning holds the planner for a few tens of ms")
+        with self._pool.planning(on_wait=loading):  # waits for a stored function being read (EnginePool.planning)
+            result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
             goal_yaw = None if self._p["use_final_approach_orientation"] else pose_yaw(self._goal)
@@ -594,7 +589,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         goal = engine.nearest_free(scene, pose_xy(request.goal), max(0.0, float(request.tolerance)))
         if goal is None:
             raise _Refused(f"goal {pose_xy(request.goal)} is blocked, and so is every point within {request.tolerance} m")
-        with engine.separate_memory():  # the stream's PI path stays the stream's
+        with engine.separate_memory(), self._pool.planning():  # the stream's PI path stays the stream's
             result = engine.plan(scene, pose_xy(request.start), goal)
         if not result.collision_free:
             raise _Refused(f"{result.status.name}: {result.message}")
