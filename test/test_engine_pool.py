@@ -185,56 +185,43 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
     assert (inductor_config.compile_threads, sys.getswitchinterval()) == before
 
 
-def test_a_read_beside_planning_starts_when_a_plan_ends_and_the_next_plan_waits_for_it():
-    """A stored engine's functions are read between plans, not while one runs: sharing the GIL with a
-    read made plans 5-8x slower."""
+def test_a_read_beside_planning_parks_while_a_plan_runs_and_goes_on_between_plans():
+    """A stored engine's read shares the GIL with the planning thread: sharing it made plans 5-8x slower."""
     from sepso_planner.nodes import engine_pool
 
-    reading, release, again, log = threading.Event(), threading.Event(), threading.Event(), []
+    steps, stop, started = [0], threading.Event(), threading.Event()
+
+    def step():  # one Python call of the read: where it may park
+        steps[0] += 1
 
     def build(values, capacity, beside_planning, pace):
         if pace is not None:
-            with pace():  # a plan ends while this waits: the read begins at once
-                log.append("read")
-                reading.set()
-                assert release.wait(5.0)
-            assert again.wait(5.0)
-            t0 = time.monotonic()
-            with pace():  # no plan ends: the read begins after the timeout
-                log.append(("waited", time.monotonic() - t0))
+            with pace():
+                started.set()
+                while not stop.is_set():
+                    step()
+            assert sys.getprofile() is None  # the hook is gone once the read is done
         return FakeEngine(values, capacity)
 
     reports = []
     pool = EnginePool(build, apply, {}, on_built=reports.append)
     pool.start([32])
-    said = lambda: log.append("said")  # noqa: E731 - what the node publishes: ENGINE_LOADING
-    with pool.planning(on_wait=said):
-        log.append("plan before")  # a plan that ended before the read was due does not count
     assert pool.engine_for(100) is None
-    time.sleep(0.1)
-    assert not reading.is_set()  # still waiting for a plan to end
-    with pool.planning(on_wait=said):
-        log.append("plan")
-    assert reading.wait(5.0)
-    planned = threading.Event()
-
-    def plan():
-        with pool.planning(on_wait=said):
-            log.append("plan during the read")
-        planned.set()
-
-    threading.Thread(target=plan).start()
-    assert not planned.wait(0.1)  # the plan waits for the read
-    release.set()
-    assert planned.wait(5.0)
-    again.set()
+    assert started.wait(5.0)
+    with pool.planning():
+        time.sleep(0.02)  # the read parks at its next call
+        parked_at = steps[0]
+        time.sleep(0.25)  # longer than PARK_TIMEOUT_S: the read takes one step a timeout, no more
+        during = steps[0] - parked_at
+    time.sleep(0.05)
+    after = steps[0] - parked_at - during
+    stop.set()
     deadline = time.monotonic() + 10.0
     while not reports and time.monotonic() < deadline:
         time.sleep(0.01)
     assert reports and not reports[0].error
-    # only the plan that had to wait for a read says so
-    assert log[:5] == ["plan before", "plan", "read", "said", "plan during the read"]
-    assert engine_pool.PACE_TIMEOUT_S <= log[5][1] < engine_pool.PACE_TIMEOUT_S + 0.5
+    assert during <= 0.25 / engine_pool.PARK_TIMEOUT_S + 2  # parked, bar a step per timeout
+    assert after > 1000  # between plans it runs freely
 
 
 def test_each_build_on_the_worker_hands_the_memory_its_warm_up_freed_back(builds, monkeypatch):

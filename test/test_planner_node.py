@@ -779,10 +779,3 @@ def test_the_warm_up_map_covers_the_bounds_so_the_warm_up_plan_runs_every_stage(
     result = engine.plan(Scene((), b, 0.08, grid=free_grid(b)), 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper)
     assert result.ok and result.collision_free  # so the warm-up compiles the polish and the prediction's check too
 
-
-def test_engine_loading_is_a_notice_and_the_frame_still_gets_its_answer():
-    """A frame kept waiting by an engine load beside planning is told so, then planned: not a final answer."""
-    from sepso_planner.nodes.plan_report import NodeStatus
-
-    doc = plan_report.parse(plan_report.document(NodeStatus.ENGINE_LOADING, (1, 2), "loading"))
-    assert doc["status"] == "ENGINE_LOADING" and not plan_report.is_final(doc)

@@ -23,11 +23,14 @@ compiles in a child process (:mod:`sepso_planner.engine.engine_store`), so the
 worker thread only waits, without the GIL; a compile that does run in this
 process anyway (prebuilt engines off, or the child failed) gets the settings
 below.  Beside planning it also gets a pace: reading a stored engine's function
-is 11-29 ms of GIL-bound Python, and beside it a plan that shares the GIL took
-69-115 ms instead of 14.  So the loader reads one function at a time, starting
-when a plan has ended, and a plan (:meth:`EnginePool.planning`) waits for a
-read in progress: a frame is delayed by what the read takes past the frame's
-idle time instead of planned several times slower.
+is 17-69 ms of GIL-bound Python in torch's deserializer, and a plan sharing the
+GIL with it took 69-115 ms instead of 14 (inductor's CPU kernels keep the GIL,
+so the two trade it every switch interval, and the read's long C calls keep it
+longer).  So each read runs under a profile hook on the worker thread that,
+while a plan is running (:meth:`EnginePool.planning`), parks the read at its
+next Python call until the plan ends: the plan waits at most for one C call
+of the read in progress (``compile()`` of the polish's wrapper code, 12-20 ms,
+is the longest), and the read uses the time between plans.
 
 No rclpy here: the node passes the build function and the wake-up callback.
 """
@@ -64,9 +67,9 @@ BUILD_COMPILE_THREADS = 1
 # warm store: +8.1 MiB after one particle count's three engines loaded, +1.1 MiB once trimmed).
 _MALLOC_TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None) if sys.platform.startswith("linux") else None
 
-# How long the loader waits for a plan to end before it reads anyway: a node with no frames coming has
-# nothing to keep the GIL from, and a stored engine (three functions) then loads within a second.
-PACE_TIMEOUT_S = 0.25
+# The longest a read stays parked for one plan. A plan takes 10-60 ms; the bound only matters if a parked
+# read holds a lock the plan needs (an import's, say): the plan then waits this long, and the read goes on.
+PARK_TIMEOUT_S = 0.1
 
 Pace = Callable[[], ContextManager]
 Build = Callable[[dict, int, bool, "Pace | None"], Planner]  # (values, edge capacity, beside planning, pace) -> an engine
@@ -100,8 +103,8 @@ class EnginePool:
         self._failed: dict[int, str] = {}  # capacity -> why its build failed (this generation)
         self._last: Planner | None = None  # the engine of the last plan: its PI memory moves on
         self._jobs: queue.Queue = queue.Queue()
-        self._plan_end = threading.Event()  # set by the planning thread when a plan has just ended
-        self._exclusive = threading.Lock()  # held by a plan, or by the worker reading a stored function
+        self._no_plan = threading.Event()  # clear while the planning thread plans: a read beside it parks
+        self._no_plan.set()
         # A daemon thread: an interrupted node must not wait for a compile to finish before it exits.
         self._worker = threading.Thread(target=self._work, name="engine-build", daemon=True)
         self._worker.start()
@@ -193,19 +196,13 @@ class EnginePool:
             return self._failed.get(edge_capacity_for(num_edges, minimum=min(self._engines)), "")
 
     @contextlib.contextmanager
-    def planning(self, on_wait: Callable[[], None] | None = None):
-        """Around a plan on the planning thread: it waits for a stored function being read (calling
-        ``on_wait`` first, so the node can say so), and a read waits for it; when it ends, the idle
-        part of the frame begins and a waiting read starts."""
-        if not self._exclusive.acquire(blocking=False):
-            if on_wait is not None:
-                on_wait()
-            self._exclusive.acquire()
+    def planning(self):
+        """Around a plan on the planning thread: a stored engine being read beside it parks until it ends."""
+        self._no_plan.clear()
         try:
             yield
         finally:
-            self._exclusive.release()
-            self._plan_end.set()
+            self._no_plan.set()
 
     def close(self) -> None:
         """Stop taking builds; the one in progress, if any, finishes on its daemon thread."""
@@ -221,12 +218,19 @@ class EnginePool:
 
     @contextlib.contextmanager
     def _pace(self):
-        """Around one read on the worker: it starts when the next plan ends (or after :data:`PACE_TIMEOUT_S`
-        without one), and the plan after it waits until it is done."""
-        self._plan_end.clear()
-        self._plan_end.wait(PACE_TIMEOUT_S)
-        with self._exclusive:
+        """Around one read on the worker: at each Python call or return in it, wait while a plan runs."""
+        no_plan = self._no_plan
+
+        def park(frame, event, arg):
+            if not no_plan.is_set():
+                no_plan.wait(PARK_TIMEOUT_S)
+
+        previous = sys.getprofile()
+        sys.setprofile(park)  # this thread only
+        try:
             yield
+        finally:
+            sys.setprofile(previous)
 
     def _swap_if_complete(self) -> None:
         """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""

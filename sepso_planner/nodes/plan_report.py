@@ -40,7 +40,6 @@ class NodeStatus(enum.IntEnum):
     BAD_MAP = 26  # a map was refused (the message names the field); the last good one stays in use
     NO_MAP = 27  # use_map is on and no map has been taken in yet: the frame waits and is planned once one is
     SKIPPED = 28  # a good frame not planned: a newer one came before its turn (the newest frame wins)
-    ENGINE_LOADING = 29  # not an answer: the frame waits for one function of a stored engine to be read, then is planned
 
 
 def _finite_or_none(value: float) -> float | None:

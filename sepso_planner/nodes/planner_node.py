@@ -525,9 +525,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         engine = self._engine_for(scene, header)
         if engine is None:
             return
-        loading = functools.partial(self._status, NodeStatus.ENGINE_LOADING, frame,
-                                    "an engine being loaded beside planning holds the planner for a few tens of ms")
-        with self._pool.planning(on_wait=loading):  # waits for a stored function being read (EnginePool.planning)
+        with self._pool.planning():  # an engine being read beside it waits (EnginePool.planning)
             result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
