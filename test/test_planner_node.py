@@ -778,4 +778,3 @@ def test_the_warm_up_map_covers_the_bounds_so_the_warm_up_plan_runs_every_stage(
     lower, upper = np.array(b.lower), np.array(b.upper)
     result = engine.plan(Scene((), b, 0.08, grid=free_grid(b)), 0.75 * lower + 0.25 * upper, 0.25 * lower + 0.75 * upper)
     assert result.ok and result.collision_free  # so the warm-up compiles the polish and the prediction's check too
-
