@@ -35,13 +35,11 @@ class Builds:
         self.release = threading.Event()
         self.built: list[tuple[int, dict]] = []
         self.beside: list[bool] = []  # for each build, whether the pool said it runs beside planning
-        self.paces: list = []  # for each build, the pace it was given
         self.reports = []
         self.done = threading.Condition()
 
-    def __call__(self, values: dict, capacity: int, beside_planning: bool, pace) -> FakeEngine:
+    def __call__(self, values: dict, capacity: int, beside_planning: bool) -> FakeEngine:
         self.beside.append(beside_planning)
-        self.paces.append(pace)
         if capacity > self.instant:
             assert self.release.wait(10.0), "test never released the build"
         if capacity == self.fail:
@@ -84,7 +82,6 @@ def test_start_builds_the_whole_ladder_before_the_first_plan():
     assert pool.capacities == [32, 256, 1024] and pool.building() == [] and progress == [32, 256, 1024]
     assert builds.reports == []  # nothing was built off the caller's thread
     assert builds.beside == [False, False, False]  # nothing plans yet: the build may take the whole process
-    assert builds.paces == [None, None, None]  # and need not wait for a plan to end
 
 
 def test_a_scene_beyond_every_built_engine_gets_none_at_once_and_its_engine_is_built(builds):
@@ -168,7 +165,7 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
 
     seen = []
 
-    def build(values, capacity, beside_planning, pace):
+    def build(values, capacity, beside_planning):
         seen.append((inductor_config.compile_threads, sys.getswitchinterval()))
         return FakeEngine(values, capacity)
 
@@ -183,45 +180,6 @@ def test_a_build_beside_planning_compiles_in_process_with_a_short_switch_interva
         time.sleep(0.01)
     assert reports and seen[1][0] == 1 and seen[1][1] <= 0.0005
     assert (inductor_config.compile_threads, sys.getswitchinterval()) == before
-
-
-def test_a_read_beside_planning_parks_while_a_plan_runs_and_goes_on_between_plans():
-    """A stored engine's read shares the GIL with the planning thread: sharing it made plans 5-8x slower."""
-    from sepso_planner.nodes import engine_pool
-
-    steps, stop, started = [0], threading.Event(), threading.Event()
-
-    def step():  # one Python call of the read: where it may park
-        steps[0] += 1
-
-    def build(values, capacity, beside_planning, pace):
-        if pace is not None:
-            with pace():
-                started.set()
-                while not stop.is_set():
-                    step()
-            assert sys.getprofile() is None  # the hook is gone once the read is done
-        return FakeEngine(values, capacity)
-
-    reports = []
-    pool = EnginePool(build, apply, {}, on_built=reports.append)
-    pool.start([32])
-    assert pool.engine_for(100) is None
-    assert started.wait(5.0)
-    with pool.planning():
-        time.sleep(0.02)  # the read parks at its next call
-        parked_at = steps[0]
-        time.sleep(0.25)  # longer than PARK_TIMEOUT_S: the read takes one step a timeout, no more
-        during = steps[0] - parked_at
-    time.sleep(0.05)
-    after = steps[0] - parked_at - during
-    stop.set()
-    deadline = time.monotonic() + 10.0
-    while not reports and time.monotonic() < deadline:
-        time.sleep(0.01)
-    assert reports and not reports[0].error
-    assert during <= 0.25 / engine_pool.PARK_TIMEOUT_S + 2  # parked, bar a step per timeout
-    assert after > 1000  # between plans it runs freely
 
 
 def test_each_build_on_the_worker_hands_the_memory_its_warm_up_freed_back(builds, monkeypatch):

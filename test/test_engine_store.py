@@ -71,32 +71,6 @@ def test_a_stored_engine_loads_in_a_fraction_of_its_build_and_once_per_process(b
     assert not any(p.name.startswith(".building-") for p in store.root.iterdir())
 
 
-def test_a_paced_load_reads_each_function_inside_its_pace(built, monkeypatch):
-    """Reading a function is 11-29 ms of GIL-bound Python: the node's pace keeps plans out of each read."""
-    import contextlib
-
-    store, _, _ = built
-    monkeypatch.setattr(engine_store, "_LOADED", {})  # as in a process that has not loaded it yet
-    order = []
-    read = torch.compiler.load_compiled_function
-
-    def reading(fh, **kwargs):
-        order.append(os.path.basename(fh.name))
-        return read(fh, **kwargs)
-
-    @contextlib.contextmanager
-    def pace():
-        order.append("(")
-        yield
-        order.append(")")
-
-    monkeypatch.setattr(torch.compiler, "load_compiled_function", reading)
-    functions = store.load(CONFIG, WARMUP, pace=pace)
-    assert functions is not None
-    assert order == ["(", "step.bin", ")", "(", "kernel.bin", ")", "(", "polish.bin", ")"]
-    assert store.load(CONFIG, WARMUP, pace=pace) is functions and len(order) == 9  # loaded once
-
-
 def test_settings_applied_at_run_time_share_an_entry_and_compiled_ones_do_not():
     threads = torch.get_num_threads()
     name = StoreKey.of(CONFIG, WARMUP, threads).name
@@ -151,12 +125,12 @@ class FakeStore:
     def __init__(self, root):
         self.root = root
 
-    def load(self, config, scene, pace=None):
-        FakeStore.calls.append(("load", self.root, pace))
+    def load(self, config, scene):
+        FakeStore.calls.append(("load", self.root))
         return "loaded" if FakeStore.stored else None
 
-    def build(self, config, hyper, scene, pace=None):
-        FakeStore.calls.append(("build", self.root, pace))
+    def build(self, config, hyper, scene):
+        FakeStore.calls.append(("build", self.root))
         if FakeStore.fail:
             raise EngineStoreError("the engine builder exited with 1")
         return "built"
@@ -174,9 +148,8 @@ def test_the_node_loads_stored_engines_and_builds_missing_ones_in_a_child_only_b
     monkeypatch.setattr(FakeStore, "calls", [])
     monkeypatch.setattr(FakeStore, "stored", stored)
     values = pp.defaults() | {"engine_store_dir": "/somewhere"}
-    got = engine_build.prebuilt_functions(values, CONFIG, hyper(), WARMUP, beside, pace=print)
-    assert got == want and [c for c, *_ in FakeStore.calls] == calls and FakeStore.calls[0][1] == "/somewhere"
-    assert all(pace is print for *_, pace in FakeStore.calls)  # the pool's pace reaches each load
+    got = engine_build.prebuilt_functions(values, CONFIG, hyper(), WARMUP, beside)
+    assert got == want and [c for c, _ in FakeStore.calls] == calls and FakeStore.calls[0][1] == "/somewhere"
 
 
 @pytest.mark.parametrize("stored, beside, warmed", [

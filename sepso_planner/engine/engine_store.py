@@ -9,8 +9,6 @@ sources, so any change to what was compiled is a new entry; AT, PI, penalty
 and prediction numbers are tensors or host-side settings and share an entry.
 
 - :meth:`EngineStore.load` gives the entry's functions, or None if there is none;
-  with a ``pace``, each function is read inside ``pace()``, a context that
-  lets a planner in the same process keep its frames (see :meth:`EngineStore.load`);
 - :meth:`EngineStore.build` makes the entry in a child process
   (:mod:`sepso_planner.engine.aot_build`) and loads it: the calling thread
   only waits, without the GIL, so a planner in the same process keeps planning.
@@ -25,7 +23,6 @@ processes building the same entry never see half of one; past
 
 from __future__ import annotations
 
-import contextlib
 import functools
 import hashlib
 import json
@@ -39,7 +36,6 @@ import time
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Callable, ContextManager
 
 import torch
 
@@ -54,7 +50,6 @@ MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
 BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
 ENGINE_SOURCES = Path(__file__).parent
 UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
-Pace = Callable[[], ContextManager]  # entered when the caller's process may spend a stretch of GIL (see EngineStore.load)
 
 
 class EngineStoreError(RuntimeError):
@@ -148,17 +143,8 @@ class EngineStore:
         """Whether the entry for ``config`` and ``scene`` is stored (nothing is loaded to say so)."""
         return self._complete(self._folder(config, scene))
 
-    def load(self, config: PlannerConfig, scene: Scene, pace: Pace | None = None) -> EngineFunctions | None:
-        """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored.
-
-        Each function is read inside ``pace()``. Reading one takes 11-29 ms of
-        GIL-bound Python (the polish's 29 ms include ``compile()`` of the
-        563 kB of wrapper code torch generated, 12 ms that no thread can
-        interrupt; 2-core CPU, 1024 edges). Beside a planning thread the two
-        share the GIL and a plan took 69-115 ms instead of 14; the node's pace
-        starts a read when a plan has ended and keeps the next plan waiting
-        until it is done.
-        """
+    def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
+        """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
         folder = self._folder(config, scene)
         if folder in _LOADED:
             return _LOADED[folder]
@@ -170,13 +156,13 @@ class EngineStore:
             pass
         loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
-            with pace() if pace is not None else contextlib.nullcontext(), open(folder / f"{name}.bin", "rb") as fh:
+            with open(folder / f"{name}.bin", "rb") as fh:
                 loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
         _LOADED[folder] = EngineFunctions(*loaded)
         return _LOADED[folder]
 
-    def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene, pace: Pace | None = None) -> EngineFunctions:
-        """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it (paced by ``pace``)."""
+    def build(self, config: PlannerConfig, hyper: HyperParams, scene: Scene) -> EngineFunctions:
+        """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it."""
         threads = torch.get_num_threads()
         key = StoreKey.of(config, scene, threads)
         self.root.mkdir(parents=True, exist_ok=True)
@@ -192,7 +178,7 @@ class EngineStore:
             except OSError:  # another process stored it first: theirs is as good
                 pass
         self._prune()
-        functions = self.load(config, scene, pace)
+        functions = self.load(config, scene)
         if functions is None:
             raise EngineStoreError(f"the entry {key.name} was built but cannot be found under {self.root}")
         return functions

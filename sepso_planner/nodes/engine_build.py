@@ -3,8 +3,7 @@
 A compiled engine comes from the engine store
 (:mod:`sepso_planner.engine.engine_store`) when ``prebuilt_engines`` is on:
 
-- stored already: loaded, in milliseconds (beside planning, one function at
-  a time, each when the pool's ``pace`` says a plan has just ended);
+- stored already: loaded, in milliseconds;
 - not stored, beside planning (a rebuild on the pool's worker thread): built
   in a child process, stored, then loaded, so the planning thread never
   shares the GIL with a compile;
@@ -22,7 +21,7 @@ from typing import Callable
 
 import numpy as np
 
-from sepso_planner.engine.engine_store import EngineStore, EngineStoreError, Pace
+from sepso_planner.engine.engine_store import EngineStore, EngineStoreError
 from sepso_planner.engine.grid_map import GridMap
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.planner import EngineFunctions, Planner
@@ -34,8 +33,7 @@ from . import planner_params as pp
 Log = Callable[[str], None]
 
 
-def build_engine(values: dict, capacity: int, beside_planning: bool = False, pace: Pace | None = None,
-                 log: Log | None = None) -> Planner:
+def build_engine(values: dict, capacity: int, beside_planning: bool = False, log: Log | None = None) -> Planner:
     """An engine for parameter values ``values`` and ``capacity`` edges, ready to plan; see the module docstring.
 
     It is warmed up (one plan on :func:`warmup_scene`) unless it comes from the
@@ -49,7 +47,7 @@ def build_engine(values: dict, capacity: int, beside_planning: bool = False, pac
     """
     config, hyper = pp.engine_config(values, capacity), pp.load_hyper(values)
     scene = warmup_scene(values)
-    functions = prebuilt_functions(values, config, hyper, scene, beside_planning, log, pace)
+    functions = prebuilt_functions(values, config, hyper, scene, beside_planning, log)
     planner = Planner(config, hyper, functions=functions)
     if functions is None or not beside_planning:
         planner.warmup(scene)
@@ -57,19 +55,19 @@ def build_engine(values: dict, capacity: int, beside_planning: bool = False, pac
 
 
 def prebuilt_functions(values: dict, config: PlannerConfig, hyper: HyperParams, scene: Scene, beside_planning: bool,
-                       log: Log | None = None, pace: Pace | None = None) -> EngineFunctions | None:
-    """The engine's functions from the store (built in a child if due, read as ``pace`` allows), or None: compile them here."""
+                       log: Log | None = None) -> EngineFunctions | None:
+    """The engine's functions from the store (built in a child if due), or None: compile them here."""
     if not (config.compile and values["prebuilt_engines"]):
         return None
     store = EngineStore(values["engine_store_dir"] or None)
-    functions = store.load(config, scene, pace)
+    functions = store.load(config, scene)
     if functions is None and not beside_planning and log is not None:
         log(f"no stored engine for {config.edge_capacity} edges: compiling it in this process "
             f"(`prebuild` with the same parameters stores it ahead)")
     if functions is not None or not beside_planning:
         return functions
     try:
-        return store.build(config, hyper, scene, pace)
+        return store.build(config, hyper, scene)
     except EngineStoreError as exc:
         if log is not None:
             log(f"prebuilding the engine for {config.edge_capacity} edges failed, compiling it in this process: {exc}")

@@ -22,15 +22,7 @@ The build function is told whether it runs beside planning: the node's then
 compiles in a child process (:mod:`sepso_planner.engine.engine_store`), so the
 worker thread only waits, without the GIL; a compile that does run in this
 process anyway (prebuilt engines off, or the child failed) gets the settings
-below.  Beside planning it also gets a pace: reading a stored engine's function
-is 17-69 ms of GIL-bound Python in torch's deserializer, and a plan sharing the
-GIL with it took 69-115 ms instead of 14 (inductor's CPU kernels keep the GIL,
-so the two trade it every switch interval, and the read's long C calls keep it
-longer).  So each read runs under a profile hook on the worker thread that,
-while a plan is running (:meth:`EnginePool.planning`), parks the read at its
-next Python call until the plan ends: the plan waits at most for one C call
-of the read in progress (``compile()`` of the polish's wrapper code, 12-20 ms,
-is the longest), and the read uses the time between plans.
+below.
 
 No rclpy here: the node passes the build function and the wake-up callback.
 """
@@ -44,7 +36,7 @@ import sys
 import threading
 import time
 from dataclasses import dataclass
-from typing import Callable, ContextManager
+from typing import Callable
 
 from torch._inductor import config as inductor_config
 
@@ -67,12 +59,7 @@ BUILD_COMPILE_THREADS = 1
 # warm store: +8.1 MiB after one particle count's three engines loaded, +1.1 MiB once trimmed).
 _MALLOC_TRIM = getattr(ctypes.CDLL(None), "malloc_trim", None) if sys.platform.startswith("linux") else None
 
-# The longest a read stays parked for one plan. A plan takes 10-60 ms; the bound only matters if a parked
-# read holds a lock the plan needs (an import's, say): the plan then waits this long, and the read goes on.
-PARK_TIMEOUT_S = 0.1
-
-Pace = Callable[[], ContextManager]
-Build = Callable[[dict, int, bool, "Pace | None"], Planner]  # (values, edge capacity, beside planning, pace) -> an engine
+Build = Callable[[dict, int, bool], Planner]  # (parameter values, edge capacity, beside planning) -> a warmed-up engine
 Apply = Callable[[Planner, dict], None]  # the values' engine-free settings onto an engine
 
 
@@ -103,8 +90,6 @@ class EnginePool:
         self._failed: dict[int, str] = {}  # capacity -> why its build failed (this generation)
         self._last: Planner | None = None  # the engine of the last plan: its PI memory moves on
         self._jobs: queue.Queue = queue.Queue()
-        self._no_plan = threading.Event()  # clear while the planning thread plans: a read beside it parks
-        self._no_plan.set()
         # A daemon thread: an interrupted node must not wait for a compile to finish before it exits.
         self._worker = threading.Thread(target=self._work, name="engine-build", daemon=True)
         self._worker.start()
@@ -119,7 +104,7 @@ class EnginePool:
         t0 = time.perf_counter()
         for capacity in sorted(set(capacities)):
             t = time.perf_counter()
-            engine = self._build(self._values, capacity, False, None)
+            engine = self._build(self._values, capacity, False)
             with self._lock:
                 self._engines[capacity] = engine
             if progress is not None:
@@ -195,15 +180,6 @@ class EnginePool:
         with self._lock:
             return self._failed.get(edge_capacity_for(num_edges, minimum=min(self._engines)), "")
 
-    @contextlib.contextmanager
-    def planning(self):
-        """Around a plan on the planning thread: a stored engine being read beside it parks until it ends."""
-        self._no_plan.clear()
-        try:
-            yield
-        finally:
-            self._no_plan.set()
-
     def close(self) -> None:
         """Stop taking builds; the one in progress, if any, finishes on its daemon thread."""
         self._jobs.put(None)
@@ -215,22 +191,6 @@ class EnginePool:
         if (generation, capacity) not in self._queued:
             self._queued.add((generation, capacity))
             self._jobs.put((generation, capacity))
-
-    @contextlib.contextmanager
-    def _pace(self):
-        """Around one read on the worker: at each Python call or return in it, wait while a plan runs."""
-        no_plan = self._no_plan
-
-        def park(frame, event, arg):
-            if not no_plan.is_set():
-                no_plan.wait(PARK_TIMEOUT_S)
-
-        previous = sys.getprofile()
-        sys.setprofile(park)  # this thread only
-        try:
-            yield
-        finally:
-            sys.setprofile(previous)
 
     def _swap_if_complete(self) -> None:
         """Put the rebuilt generation in use once it has every capacity it must have (lock held)."""
@@ -251,7 +211,7 @@ class EnginePool:
             t0 = time.perf_counter()
             with _beside_planning():
                 try:
-                    engine, error = self._build(values, capacity, True, self._pace), ""
+                    engine, error = self._build(values, capacity, True), ""
                 except Exception as exc:  # noqa: BLE001 - reported to the node, which keeps planning
                     engine, error = None, f"{type(exc).__name__}: {exc}"
             seconds = time.perf_counter() - t0

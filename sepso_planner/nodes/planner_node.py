@@ -525,8 +525,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         engine = self._engine_for(scene, header)
         if engine is None:
             return
-        with self._pool.planning():  # an engine being read beside it waits (EnginePool.planning)
-            result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
+        result = engine.plan(scene, pose_xy(self._start), pose_xy(self._goal))
         published = result.collision_free
         if published:
             goal_yaw = None if self._p["use_final_approach_orientation"] else pose_yaw(self._goal)
@@ -587,7 +586,7 @@ class PlannerNode(NamesUndeclared, LifecycleNode):
         goal = engine.nearest_free(scene, pose_xy(request.goal), max(0.0, float(request.tolerance)))
         if goal is None:
             raise _Refused(f"goal {pose_xy(request.goal)} is blocked, and so is every point within {request.tolerance} m")
-        with engine.separate_memory(), self._pool.planning():  # the stream's PI path stays the stream's
+        with engine.separate_memory():  # the stream's PI path stays the stream's
             result = engine.plan(scene, pose_xy(request.start), goal)
         if not result.collision_free:
             raise _Refused(f"{result.status.name}: {result.message}")
