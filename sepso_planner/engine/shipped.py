@@ -7,6 +7,8 @@ find the same files the same way.
 
 from __future__ import annotations
 
+import functools
+import os
 from pathlib import Path
 
 PACKAGE = "sepso_planner"
@@ -15,14 +17,24 @@ SOURCE_CONFIG = Path(__file__).resolve().parents[2] / "config"  # <checkout>/con
 
 def config_dirs() -> list[Path]:
     """The ``config`` folders searched, in order: the source tree's, then the install's share."""
-    dirs = [SOURCE_CONFIG]
+    share = install_config(os.environ.get("AMENT_PREFIX_PATH", ""))
+    return [SOURCE_CONFIG] if share is None else [SOURCE_CONFIG, share]
+
+
+@functools.cache
+def install_config(ament_prefix_path: str) -> Path | None:
+    """The install's ``share/sepso_planner/config`` under ``ament_prefix_path``, or None; looked up once per value.
+
+    The ament index lookup stats every prefix: done on every call it was about
+    half of what a parameter change cost the planner node (1-5 ms), since each
+    change resolves the hyper-parameter set's path four times.
+    """
     try:
         from ament_index_python.packages import get_package_share_directory
 
-        dirs.append(Path(get_package_share_directory(PACKAGE)) / "config")
+        return Path(get_package_share_directory(PACKAGE)) / "config"
     except Exception:  # noqa: BLE001 - no ament index or no install: source tree only
-        pass
-    return dirs
+        return None
 
 
 def shipped_file(*parts: str, what: str = "file") -> Path:
