@@ -125,24 +125,3 @@ def test_bad_row_in_the_second_group_names_that_group(tmp_path):
     path.write_text(document(groups=f"[{ROW}, {ROW.replace('c1: 2.0', 'c1: -1.0')}]"))
     with pytest.raises(ValueError, match="group 2: c1: -1.0 outside"):
         hyperparams.load(path)
-
-
-def test_the_install_lookup_runs_once_per_ament_prefix_path(monkeypatch):
-    """Each parameter change resolves the set's path several times: the ament index is asked once per prefix path."""
-    import ament_index_python.packages as packages
-
-    from sepso_planner.engine import shipped
-
-    calls = []
-    monkeypatch.setattr(packages, "get_package_share_directory", lambda package: calls.append(package) or "/opt/x")
-    shipped.install_config.cache_clear()
-    try:
-        monkeypatch.setenv("AMENT_PREFIX_PATH", "/opt/a")
-        for _ in range(5):
-            assert hyperparams.shipped("paper_dtpso") == SHIPPED / "paper_dtpso.yaml"  # the source tree first
-        assert shipped.config_dirs()[1] == Path("/opt/x/config") and calls == ["sepso_planner"]
-        monkeypatch.setenv("AMENT_PREFIX_PATH", "/opt/b")  # another install: looked up again
-        shipped.config_dirs()
-        assert len(calls) == 2
-    finally:
-        shipped.install_config.cache_clear()

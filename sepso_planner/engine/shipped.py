@@ -7,8 +7,6 @@ find the same files the same way.
 
 from __future__ import annotations
 
-import functools
-import os
 from pathlib import Path
 
 PACKAGE = "sepso_planner"
@@ -17,24 +15,14 @@ SOURCE_CONFIG = Path(__file__).resolve().parents[2] / "config"  # <checkout>/con
 
 def config_dirs() -> list[Path]:
     """The ``config`` folders searched, in order: the source tree's, then the install's share."""
-    share = install_config(os.environ.get("AMENT_PREFIX_PATH", ""))
-    return [SOURCE_CONFIG] if share is None else [SOURCE_CONFIG, share]
-
-
-@functools.cache
-def install_config(ament_prefix_path: str) -> Path | None:
-    """The install's ``share/sepso_planner/config`` under ``ament_prefix_path``, or None; looked up once per value.
-
-    The ament index lookup stats every prefix: done on every call it was about
-    half of what a parameter change cost the planner node (1-5 ms), since each
-    change resolves the hyper-parameter set's path four times.
-    """
+    dirs = [SOURCE_CONFIG]
     try:
         from ament_index_python.packages import get_package_share_directory
 
-        return Path(get_package_share_directory(PACKAGE)) / "config"
+        dirs.append(Path(get_package_share_directory(PACKAGE)) / "config")
     except Exception:  # noqa: BLE001 - no ament index or no install: source tree only
-        return None
+        pass
+    return dirs
 
 
 def shipped_file(*parts: str, what: str = "file") -> Path:
