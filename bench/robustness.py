@@ -136,6 +136,7 @@ def attack(kind: str, seconds: float, rate: float) -> None:
     period, k, t_end = 1.0 / rate, 0, time.monotonic() + seconds
     heavy = heavy_documents() if kind == "heavy" else None
     next_rebuild, particles, in_flight, refused, lost = time.monotonic() + 2.0, 170, [], 0, 0
+    sent, loops, unready = 0, 0, 0  # a storm whose client is rarely ready is a weak one: said at the end
     while time.monotonic() < t_end:
         if kind == "malformed":
             obstacles.publish(String(data=bad_docs[k % len(bad_docs)]))
@@ -147,7 +148,9 @@ def attack(kind: str, seconds: float, rate: float) -> None:
             msg.header.frame_id, msg.pose.position.x, msg.pose.position.y = frame, x, y
             msg.pose.orientation.w = 1.0
             poses[k % 2].publish(msg)
-        elif kind == "params" and params.service_is_ready() and len(in_flight) < 8:
+        elif kind == "params" and not params.service_is_ready():
+            unready += 1
+        elif kind == "params" and len(in_flight) < 8:
             name, value = invalid[k % len(invalid)]
             if time.monotonic() > next_rebuild:  # a valid, rebuild-forcing change every few seconds
                 particles = 350 - particles  # 170 <-> 180
@@ -156,19 +159,21 @@ def attack(kind: str, seconds: float, rate: float) -> None:
                 name, value = "alpha", 0.3 + 0.01 * (k % 5)
             request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
             in_flight.append((params.call_async(request), time.monotonic()))
+            sent += 1
         rclpy.spin_once(node, timeout_sec=0.0)
         newly_refused, given_up, in_flight = settle(in_flight, time.monotonic())
         for future in given_up:
             params.remove_pending_request(future)
-        refused, lost, k = refused + newly_refused, lost + len(given_up), k + 1
+        refused, lost, k, loops = refused + newly_refused, lost + len(given_up), k + 1, loops + 1
         time.sleep(period)
     deadline = time.monotonic() + 10.0  # a reply to a client that is gone stalls the node's middleware ~100 ms
     while in_flight and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
         in_flight = [(f, sent) for f, sent in in_flight if not f.done()]
     if kind == "params":
-        print(f"attacker: {refused} parameter changes refused, {lost} given up unanswered after {REPLY_TIMEOUT_S:g} s",
-              flush=True)
+        print(f"attacker: {sent} parameter requests sent, {refused} refused, {lost} given up unanswered after "
+              f"{REPLY_TIMEOUT_S:g} s; the service was not ready in {unready} of {loops} turns"
+              + (" (a weak storm)" if unready > loops / 2 else ""), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
 
