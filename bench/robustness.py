@@ -133,10 +133,12 @@ def attack(kind: str, seconds: float, rate: float) -> None:
     bad_poses = [(math.nan, 1.0, "map"), (1e6, 1.0, "map"), (1.0, 1.0, "odom"), (1.0, 1.0, "")]
     invalid = [("particles", 0), ("device", "tpu"), ("frame_id", "bad frame!"), ("plan_rate_hz", 1e-300),
                ("no_such_param", 1), ("bounds", [1.0, 0.0, 0.0, 1.0])]
+    mix = [*invalid, ("alpha", None)]  # each invalid value, then a valid change, in turn
     period, k, t_end = 1.0 / rate, 0, time.monotonic() + seconds
     heavy = heavy_documents() if kind == "heavy" else None
     next_rebuild, particles, in_flight, refused, lost = time.monotonic() + 2.0, 170, [], 0, 0
     sent, loops, unready = 0, 0, 0  # a storm whose client is rarely ready is a weak one: said at the end
+    answered = 0
     while time.monotonic() < t_end:
         if kind == "malformed":
             obstacles.publish(String(data=bad_docs[k % len(bad_docs)]))
@@ -151,17 +153,21 @@ def attack(kind: str, seconds: float, rate: float) -> None:
         elif kind == "params" and not params.service_is_ready():
             unready += 1
         elif kind == "params" and len(in_flight) < 8:
-            name, value = invalid[k % len(invalid)]
+            # Chosen by the requests sent, not the loop's turns: when a slot freed every third turn, every
+            # request of a storm was the valid alpha change (2530 sent, 180 refused, none lost).
+            name, value = mix[sent % len(mix)]
             if time.monotonic() > next_rebuild:  # a valid, rebuild-forcing change every few seconds
                 particles = 350 - particles  # 170 <-> 180
                 name, value, next_rebuild = "particles", particles, time.monotonic() + 4.0
-            elif k % 3 == 0:  # a valid change that needs no rebuild
-                name, value = "alpha", 0.3 + 0.01 * (k % 5)
+            elif name == "alpha":  # a valid change that needs no rebuild
+                value = 0.3 + 0.01 * (sent % 5)
             request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
             in_flight.append((params.call_async(request), time.monotonic()))
             sent += 1
         rclpy.spin_once(node, timeout_sec=0.0)
+        before = len(in_flight)
         newly_refused, given_up, in_flight = settle(in_flight, time.monotonic())
+        answered += before - len(in_flight) - len(given_up)
         for future in given_up:
             params.remove_pending_request(future)
         refused, lost, k, loops = refused + newly_refused, lost + len(given_up), k + 1, loops + 1
@@ -171,8 +177,8 @@ def attack(kind: str, seconds: float, rate: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.05)
         in_flight = [(f, sent) for f, sent in in_flight if not f.done()]
     if kind == "params":
-        print(f"attacker: {sent} parameter requests sent, {refused} refused, {lost} given up unanswered after "
-              f"{REPLY_TIMEOUT_S:g} s; the service was not ready in {unready} of {loops} turns"
+        print(f"attacker: {sent} parameter requests sent, {refused} refused, {answered - refused} accepted, {lost} given "
+              f"up unanswered after {REPLY_TIMEOUT_S:g} s; the service was not ready in {unready} of {loops} turns"
               + (" (a weak storm)" if unready > loops / 2 else ""), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
