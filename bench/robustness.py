@@ -137,8 +137,7 @@ def attack(kind: str, seconds: float, rate: float) -> None:
     period, k, t_end = 1.0 / rate, 0, time.monotonic() + seconds
     heavy = heavy_documents() if kind == "heavy" else None
     next_rebuild, particles, in_flight, refused, lost = time.monotonic() + 2.0, 170, [], 0, 0
-    sent, loops, unready = 0, 0, 0  # a storm whose client is rarely ready is a weak one: said at the end
-    answered = 0
+    sent, answered, unready = 0, 0, 0  # requests sent and answered; turns the service was not ready (said at the end)
     while time.monotonic() < t_end:
         if kind == "malformed":
             obstacles.publish(String(data=bad_docs[k % len(bad_docs)]))
@@ -170,16 +169,16 @@ def attack(kind: str, seconds: float, rate: float) -> None:
         answered += before - len(in_flight) - len(given_up)
         for future in given_up:
             params.remove_pending_request(future)
-        refused, lost, k, loops = refused + newly_refused, lost + len(given_up), k + 1, loops + 1
+        refused, lost, k = refused + newly_refused, lost + len(given_up), k + 1
         time.sleep(period)
     deadline = time.monotonic() + 10.0  # a reply to a client that is gone stalls the node's middleware ~100 ms
     while in_flight and time.monotonic() < deadline:
         rclpy.spin_once(node, timeout_sec=0.05)
-        in_flight = [(f, sent) for f, sent in in_flight if not f.done()]
+        in_flight = [(f, at) for f, at in in_flight if not f.done()]
     if kind == "params":
         print(f"attacker: {sent} parameter requests sent, {refused} refused, {answered - refused} accepted, {lost} given "
-              f"up unanswered after {REPLY_TIMEOUT_S:g} s; the service was not ready in {unready} of {loops} turns"
-              + (" (a weak storm)" if unready > loops / 2 else ""), flush=True)
+              f"up unanswered after {REPLY_TIMEOUT_S:g} s; the service was not ready in {unready} of {k} turns"
+              + (" (a weak storm)" if unready > k / 2 else ""), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
 
