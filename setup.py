@@ -56,6 +56,8 @@ setup(
         'sepso_sim', 'sepso_sim.*',
         'sepso_msgs_json', 'sepso_msgs_json.*',
     ]),
+    # The contact kernel's C source, compiled on the machine that runs it (sepso_planner/engine/native_contact.py).
+    package_data={'sepso_planner.engine': ['native/*.c']},
     data_files=[
         ('share/ament_index/resource_index/packages',
             ['resource/' + package_name]),
@@ -67,7 +69,7 @@ setup(
         'PyYAML>=6,<7',
         'torch>=2.1,<3',
     ],
-    zip_safe=True,
+    zip_safe=False,  # native_contact.py reads its C source from the package folder
     maintainer='sepso_planner maintainers',
     maintainer_email='maintainers@sepso-planner.invalid',
     description=(

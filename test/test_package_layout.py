@@ -219,6 +219,14 @@ def test_package_xml_and_setup_py_agree_on_version():
 
 @pytest.mark.skipif(not (REPO / PACKAGE / '__init__.py').is_file(),
                     reason=f'{PACKAGE}/__init__.py not written yet')
+def test_native_kernel_source_is_installed_beside_its_loader(colcon_install):
+    """native_contact.py compiles native/contact_count.c on the machine that runs it: both must be installed."""
+    prefix = colcon_install['prefix']
+    loaders = list(prefix.glob(f'**/{PACKAGE}/engine/native_contact.py'))
+    assert len(loaders) == 1, loaders
+    assert (loaders[0].parent / 'native' / 'contact_count.c').is_file()
+
+
 def test_installed_package_imports_from_install_prefix(colcon_install, tmp_path):
     prefix = colcon_install['prefix']
     site_dirs = [

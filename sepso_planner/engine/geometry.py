@@ -21,6 +21,8 @@ from typing import NamedTuple
 
 import torch
 
+from . import native_contact
+
 # Distances closer than this (metres) count as touching, so float round-off
 # on a path exactly through a vertex or along an edge still counts as contact.
 CONTACT_TOLERANCE = 1e-5
@@ -77,9 +79,18 @@ def contact_count_lanes(px: torch.Tensor, py: torch.Tensor, edges: Edges, radius
     Returns:
         ``(B,)`` float tensor of counts.
     """
-    pair, point_last = contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
-    count = pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+    if native_contact.applies(px, edges.c.shape[0]):  # the same counts, skipping pairs too far apart to touch
+        count = native_contact.contact_count(px, py, edges.c, edges.d, edges.reach, edges.valid,
+                                             torch.as_tensor(radius, dtype=px.dtype), CONTACT_TOLERANCE)
+    else:
+        count = contact_count_expression(px, py, edges, radius)
     return count if edges.grid is None else count + grid_contact_count_lanes(px, py, edges.grid, radius)
+
+
+def contact_count_expression(px: torch.Tensor, py: torch.Tensor, edges: Edges, radius: float) -> torch.Tensor:
+    """:func:`contact_count_lanes` without the map, as one tensor expression (CUDA, and the native kernel's reference)."""
+    pair, point_last = contact_terms(px[:, None, :], py[:, None, :], edges, radius, radius)
+    return pair.sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
 
 
 def grid_contact_count_lanes(px: torch.Tensor, py: torch.Tensor, grid: GridField, radius: float) -> torch.Tensor:

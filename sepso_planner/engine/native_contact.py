@@ -1,0 +1,131 @@
+"""The contact count as a native CPU kernel that skips pairs too far apart to touch (``native/contact_count.c``).
+
+Inductor's fused loop for :func:`~sepso_planner.engine.geometry.contact_count_lanes`
+tests every (segment, row, path) triple, padding rows included, about 2.2 ns
+each: on a crowded scene most of them are segments and rows metres apart.  The
+C kernel takes eight paths at a time and tests a row in full only where its
+box, grown by the clearance and a margin, meets the eight segments' box (see
+the C file for why what it skips is provably 0), with the same float
+arithmetic as the tensor expression.  It runs as the custom operator
+``sepso::contact_count``, so a compiled step calls it like any kernel, and
+outside the GIL (ctypes releases it), so the node's other threads run
+meanwhile.
+
+The C file is compiled once per machine with the system's C compiler (the
+one inductor needs anyway) into ``$XDG_CACHE_HOME/sepso_planner/native``,
+keyed by its source, the flags and the CPU, when this module is imported.  Without a compiler,
+or with ``SEPSO_NATIVE_CONTACT=0`` in the environment, :data:`AVAILABLE` is False
+and the tensor expression runs instead, with the same counts.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import hashlib
+import os
+import platform
+import shutil
+import subprocess
+import tempfile
+import warnings
+from pathlib import Path
+
+import torch
+
+SOURCE = Path(__file__).parent / "native" / "contact_count.c"
+# No contraction of a product into an addition: the kernel must round as the tensor expression does.
+FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-shared", "-fPIC")
+MARGIN = 1e-4  # metres per metre of coordinate (plus one): what the boxes grow by beyond the reach
+ENV_SWITCH = "SEPSO_NATIVE_CONTACT"
+
+
+def _cache_dir() -> Path:
+    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(cache) / "sepso_planner" / "native"
+
+
+def _cpu_signature() -> str:
+    """The machine and its CPU flags (``-march=native`` code runs only where those are)."""
+    flags = ""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            flags = next((line for line in fh if line.startswith(("flags", "Features"))), "")
+    except OSError:
+        pass
+    return platform.machine() + flags
+
+
+def _compile(compiler: str, target: Path) -> None:
+    """Compile :data:`SOURCE` into ``target``, written whole under a temporary name and renamed into place."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(dir=target.parent, prefix=".building-") as tmp:
+        built = Path(tmp) / target.name
+        subprocess.run([compiler, *FLAGS, str(SOURCE), "-o", str(built), "-lm"], check=True, capture_output=True,
+                       text=True, timeout=120)
+        os.replace(built, target)
+
+
+@functools.cache
+def library() -> ctypes.CDLL | None:
+    """The compiled kernel, compiled now if this machine has none yet; None where that is off or impossible."""
+    if os.environ.get(ENV_SWITCH, "1") == "0":
+        return None
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        warnings.warn("no C compiler: the contact count runs as the tensor expression", RuntimeWarning, stacklevel=2)
+        return None
+    key = hashlib.sha256(SOURCE.read_bytes() + repr(FLAGS).encode() + _cpu_signature().encode()).hexdigest()[:20]
+    target = _cache_dir() / f"contact_count-{key}.so"
+    try:
+        if not target.is_file():
+            _compile(compiler, target)
+        lib = ctypes.CDLL(str(target))
+    except (OSError, subprocess.SubprocessError) as exc:
+        detail = getattr(exc, "stderr", "") or exc
+        warnings.warn(f"the native contact kernel did not build ({detail}): the tensor expression runs instead",
+                      RuntimeWarning, stacklevel=2)
+        return None
+    fn = lib.sepso_contact_count
+    fn.restype = ctypes.c_int
+    ptr, size, real = ctypes.c_void_p, ctypes.c_int64, ctypes.c_float
+    fn.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, ptr]
+    return lib
+
+
+AVAILABLE = library() is not None  # decided at import: a compiled step reads it as a constant
+
+
+# Calls of fewer (segment, row, path) triples go to the fused expression: the operator's call costs about
+# 80 us and breaks inductor's fusion around it (with every call native, the paper scene's polish took
+# 2.0 ms a plan instead of 1.6).
+MIN_TRIPLES = 100_000
+
+
+def applies(px, capacity: int) -> bool:
+    """Whether paths ``px`` ``(P, B)`` against ``capacity`` rows go to the native kernel (float32, CPU, large enough)."""
+    return (AVAILABLE and isinstance(px, torch.Tensor) and px.device.type == "cpu" and px.dtype == torch.float32
+            and (px.shape[0] - 1) * px.shape[1] * capacity >= MIN_TRIPLES)
+
+
+@torch.library.custom_op("sepso::contact_count", mutates_args=())
+def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.Tensor, reach: torch.Tensor,
+                  valid: torch.Tensor, radius: torch.Tensor, tolerance: float) -> torch.Tensor:
+    """Contact counts ``(B,)`` of paths ``px, py`` ``(P, B)`` against rows ``c -> d`` ``(E, 2)``; see the module docstring.
+
+    ``valid`` is read as bytes (a bool tensor's layout); every tensor is float32 otherwise.
+    """
+    px, py, c, d, reach, valid = (t.contiguous() for t in (px, py, c, d, reach, valid))
+    p, b = px.shape
+    out = torch.empty(b, dtype=torch.float32)
+    done = library().sepso_contact_count(px.data_ptr(), py.data_ptr(), p, b, c.data_ptr(), d.data_ptr(),
+                                         reach.data_ptr(), valid.data_ptr(), c.shape[0], float(radius), tolerance,
+                                         MARGIN, out.data_ptr())
+    if done != 0:
+        raise MemoryError("the native contact kernel could not allocate its row table")
+    return out
+
+
+@contact_count.register_fake
+def _(px, py, c, d, reach, valid, radius, tolerance):
+    return px.new_empty(px.shape[1])

@@ -1,0 +1,101 @@
+"""The native contact kernel counts exactly what the tensor expression counts, skipping only what cannot touch.
+
+Every case compares the two on the same tensors: scenario scenes with discs
+and a robot radius, paths that graze vertices and run along edges, rows that
+form no polygon, path counts that are not a multiple of the kernel's eight
+lanes, and padding.  Then the planner's compiled step, which runs the kernel,
+against the uncompiled expression, and the switch that turns the kernel off.
+"""
+
+import os
+import subprocess
+import sys
+
+import pytest
+import torch
+
+from sepso_planner.engine import native_contact
+from sepso_planner.engine.compiling import compile_static
+from sepso_planner.engine.geometry import CONTACT_TOLERANCE, Edges, contact_count_expression, contact_count_lanes
+from sepso_planner.engine.scene import Bounds, Disc, Obstacle, Scene
+from sepso_sim import scenario as scenario_io
+from sepso_sim.frames import stepped_frames
+
+pytestmark = pytest.mark.skipif(not native_contact.AVAILABLE, reason="no C compiler: the kernel is not built")
+
+
+def native(px, py, edges: Edges, radius: float) -> torch.Tensor:
+    return native_contact.contact_count(px, py, edges.c, edges.d, edges.reach, edges.valid,
+                                        torch.tensor(radius), CONTACT_TOLERANCE)
+
+
+def swarm_paths(start, goal, paths: int, points: int, spread: float, seed: int):
+    """``paths`` noisy polylines ``(P, B)`` from ``start`` to ``goal``, as a swarm around a prior looks."""
+    g = torch.Generator().manual_seed(seed)
+    frac = torch.linspace(0.0, 1.0, points)[:, None, None]
+    s, e = torch.tensor(start, dtype=torch.float32), torch.tensor(goal, dtype=torch.float32)
+    pts = s + frac * (e - s) + spread * torch.randn(points, paths, 2, generator=g)
+    pts[0], pts[-1] = s, e
+    return pts[..., 0].contiguous(), pts[..., 1].contiguous()
+
+
+@pytest.mark.parametrize("name, capacity", [("paper", 32), ("crowded", 256), ("nonconvex", 64)])
+@pytest.mark.parametrize("radius", [0.0, 0.05])
+def test_counts_equal_the_expression_on_scenario_frames(name, capacity, radius):
+    scene, start, goal = stepped_frames(scenario_io.load(name), 3)[2]
+    edges = scene.to_tensors(capacity, "cpu").edges
+    for seed, spread in enumerate((0.05, 0.3, 1.0)):
+        px, py = swarm_paths(start, goal, 1003, 10, spread, seed)  # 1003: a partial group of lanes at the end
+        expected = contact_count_expression(px, py, edges, radius)
+        assert len(expected.unique()) > 2  # paths that meet the rows to different degrees
+        assert torch.equal(native(px, py, edges, radius), expected)
+
+
+def test_discs_and_grazing_paths_count_as_the_expression_does():
+    square = Obstacle("box", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)))
+    scene = Scene((square,), Bounds(-5, -5, 5, 5), discs=(Disc("person", (-1.0, 0.5), 0.3),))
+    edges = scene.to_tensors(16, "cpu").edges
+    # Through a vertex, along an edge, a waypoint on an edge, tangent to the disc, and just clear of both.
+    ends = [((0.0, 0.0), (3.0, 3.0)), ((0.0, 1.0), (3.0, 1.0)), ((1.5, 0.0), (1.5, 1.0)), ((-2.0, 0.8), (0.0, 0.8)),
+            ((0.0, 2.0 + 2e-5), (3.0, 2.0 + 2e-5)), ((-2.0, 0.8 + 1e-4), (0.0, 0.8 + 1e-4))]
+    px = torch.tensor([[a[0] for a, _ in ends], [b[0] for _, b in ends]])
+    py = torch.tensor([[a[1] for a, _ in ends], [b[1] for _, b in ends]])
+    for radius in (0.0, 1e-5, 0.1):
+        expected = contact_count_expression(px, py, edges, radius)
+        assert torch.equal(native(px, py, edges, radius), expected), radius
+    touching = contact_count_expression(px, py, edges, 0.0)
+    assert (touching[:4] > 0).all() and (touching[4:] == 0).all()  # the cases are what they say
+
+
+def test_rows_that_close_no_polygon_are_counted_row_by_row():
+    """Open chains' winding terms need not cancel: the kernel must not skip them as a polygon's."""
+    c = torch.tensor([[0.0, 0.0], [5.0, 5.0], [5.0, 6.0], [9.0, 9.0]])
+    d = torch.tensor([[0.0, 1.0], [5.0, 6.0], [4.0, 6.0], [9.0, 9.0]])  # an edge, an open chain of two, padding
+    edges = Edges(c, d, torch.tensor([True, True, True, False]), torch.zeros(4))
+    px, py = swarm_paths((-3.0, 0.5), (-2.0, 5.5), 64, 6, 0.2, seed=3)  # left of every edge: winding terms only
+    expected = contact_count_expression(px, py, edges, 0.0)
+    assert (expected != 0).all()
+    assert torch.equal(native(px, py, edges, 0.0), expected)
+
+
+def test_the_compiled_count_runs_the_kernel_and_agrees():
+    scene, start, goal = stepped_frames(scenario_io.load("crowded"), 1)[0]
+    edges = scene.to_tensors(256, "cpu").edges
+    px, py = swarm_paths(start, goal, 1360, 10, 0.3, seed=7)
+    assert native_contact.applies(px, 256)
+    compiled = compile_static(contact_count_lanes)
+    assert torch.equal(compiled(px, py, edges, 0.05), contact_count_expression(px, py, edges, 0.05))
+
+
+def test_small_calls_stay_with_the_fused_expression():
+    assert not native_contact.applies(torch.zeros(3, 300), 32)  # a polish round's 300 three-point paths
+    assert native_contact.applies(torch.zeros(10, 1360), 32)  # a swarm's evaluation
+    assert not native_contact.applies(torch.zeros(10, 1360, dtype=torch.float64), 32)
+
+
+def test_the_environment_switch_turns_the_kernel_off():
+    code = ("from sepso_planner.engine import native_contact as n, geometry as g; import torch;"
+            "print(n.AVAILABLE, n.applies(torch.zeros(10, 1360), 32))")
+    env = dict(os.environ, **{native_contact.ENV_SWITCH: "0"})
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120, check=True)
+    assert out.stdout.split() == ["False", "False"]
