@@ -16,6 +16,7 @@ import torch
 
 from sepso_planner.engine import native_contact
 from sepso_planner.engine.compiling import compile_static
+from sepso_planner.engine import geometry
 from sepso_planner.engine.geometry import CONTACT_TOLERANCE, Edges, contact_count_expression, contact_count_lanes
 from sepso_planner.engine.scene import Bounds, Disc, Obstacle, Scene
 from sepso_sim import scenario as scenario_io
@@ -76,6 +77,23 @@ def test_rows_that_close_no_polygon_are_counted_row_by_row():
     expected = contact_count_expression(px, py, edges, 0.0)
     assert (expected != 0).all()
     assert torch.equal(native(px, py, edges, 0.0), expected)
+
+
+@pytest.mark.parametrize("radius, speed, horizon, spread", [(0.05, 0.3, 4.0, 0.02), (0.0, 0.5, 2.0, 0.0),
+                                                             (0.05, 0.8, 1.5, 0.05)])
+def test_predicted_counts_equal_the_expression(monkeypatch, radius, speed, horizon, spread):
+    """Each row's obstacle moving at its own velocity, the clearance growing, the path cut at the horizon."""
+    scene, start, goal = stepped_frames(scenario_io.load("crowded"), 3)[2]
+    moving = scene.to_tensors(256, "cpu", moving_only=True)
+    as_t = torch.tensor
+    for seed, paths_spread in enumerate((0.05, 0.3)):
+        px, py = swarm_paths(start, goal, 1003, 10, paths_spread, seed)
+        args = (px, py, moving.edges, moving.edge_v, as_t(radius), as_t(speed), as_t(horizon), as_t(spread))
+        monkeypatch.setattr(native_contact, "AVAILABLE", False)
+        expected = geometry.predicted_contact_count_lanes(*args)
+        monkeypatch.setattr(native_contact, "AVAILABLE", True)
+        assert len(expected.unique()) > 2
+        assert torch.equal(geometry.predicted_contact_count_lanes(*args), expected)
 
 
 def test_the_compiled_count_runs_the_kernel_and_agrees():

@@ -150,6 +150,10 @@ def predicted_contact_count_lanes(
         ``(B,)`` float tensor of counts.
     """
     px, py, t = _clip_to_horizon(px, py, speed, horizon)  # (P, B) each
+    if native_contact.applies(px, edges.c.shape[0]):  # the same counts, skipping pairs too far apart to touch
+        as_t = lambda v: torch.as_tensor(v, dtype=px.dtype)  # noqa: E731
+        return native_contact.predicted_contact_count(px, py, t, edges.c, edges.d, edges.reach, edges.valid, edge_v,
+                                                      as_t(radius), as_t(spread), as_t(horizon), CONTACT_TOLERANCE)
     t = t[:, None, :]  # (P, 1, B)
     qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
     qy = py[:, None, :] - edge_v[None, :, 1, None] * t

@@ -1,13 +1,14 @@
 """The contact count as a native CPU kernel that skips pairs too far apart to touch (``native/contact_count.c``).
 
 Inductor's fused loop for :func:`~sepso_planner.engine.geometry.contact_count_lanes`
+(and for the prediction's :func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`)
 tests every (segment, row, path) triple, padding rows included, about 2.2 ns
 each: on a crowded scene most of them are segments and rows metres apart.  The
 C kernel takes eight paths at a time and tests a row in full only where its
 box, grown by the clearance and a margin, meets the eight segments' box (see
 the C file for why what it skips is provably 0), with the same float
-arithmetic as the tensor expression.  It runs as the custom operator
-``sepso::contact_count``, so a compiled step calls it like any kernel, and
+arithmetic as the tensor expression.  It runs as the custom operators
+``sepso::contact_count`` and ``sepso::predicted_contact_count``, so a compiled step calls it like any kernel, and
 outside the GIL (ctypes releases it), so the node's other threads run
 meanwhile.
 
@@ -86,10 +87,12 @@ def library() -> ctypes.CDLL | None:
         warnings.warn(f"the native contact kernel did not build ({detail}): the tensor expression runs instead",
                       RuntimeWarning, stacklevel=2)
         return None
-    fn = lib.sepso_contact_count
-    fn.restype = ctypes.c_int
     ptr, size, real = ctypes.c_void_p, ctypes.c_int64, ctypes.c_float
-    fn.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, ptr]
+    lib.sepso_contact_count.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, ptr]
+    lib.sepso_predicted_contact_count.argtypes = [ptr, ptr, ptr, size, size, ptr, ptr, ptr, ptr, ptr, size, real,
+                                                  real, real, real, real, ptr]
+    for fn in (lib.sepso_contact_count, lib.sepso_predicted_contact_count):
+        fn.restype = ctypes.c_int
     return lib
 
 
@@ -108,6 +111,12 @@ def applies(px, capacity: int) -> bool:
             and (px.shape[0] - 1) * px.shape[1] * capacity >= MIN_TRIPLES)
 
 
+def _counted(done: int, out: torch.Tensor) -> torch.Tensor:
+    if done != 0:
+        raise MemoryError("the native contact kernel could not allocate its row table")
+    return out
+
+
 @torch.library.custom_op("sepso::contact_count", mutates_args=())
 def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.Tensor, reach: torch.Tensor,
                   valid: torch.Tensor, radius: torch.Tensor, tolerance: float) -> torch.Tensor:
@@ -118,14 +127,34 @@ def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.
     px, py, c, d, reach, valid = (t.contiguous() for t in (px, py, c, d, reach, valid))
     p, b = px.shape
     out = torch.empty(b, dtype=torch.float32)
-    done = library().sepso_contact_count(px.data_ptr(), py.data_ptr(), p, b, c.data_ptr(), d.data_ptr(),
-                                         reach.data_ptr(), valid.data_ptr(), c.shape[0], float(radius), tolerance,
-                                         MARGIN, out.data_ptr())
-    if done != 0:
-        raise MemoryError("the native contact kernel could not allocate its row table")
-    return out
+    return _counted(library().sepso_contact_count(
+        px.data_ptr(), py.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(), valid.data_ptr(),
+        c.shape[0], float(radius), tolerance, MARGIN, out.data_ptr()), out)
+
+
+@torch.library.custom_op("sepso::predicted_contact_count", mutates_args=())
+def predicted_contact_count(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor, c: torch.Tensor, d: torch.Tensor,
+                            reach: torch.Tensor, valid: torch.Tensor, edge_v: torch.Tensor, radius: torch.Tensor,
+                            spread: torch.Tensor, horizon: torch.Tensor, tolerance: float) -> torch.Tensor:
+    """:func:`contact_count` with each row's obstacle moving at ``edge_v`` ``(E, 2)``: the prediction's ``Q_p`` ``(B,)``.
+
+    ``px, py`` are the paths already cut at ``horizon`` and ``t`` ``(P, B)`` each point's time
+    (``geometry._clip_to_horizon``); the clearance grows by ``spread`` per second.
+    """
+    px, py, t, c, d, reach, valid, edge_v = (x.contiguous() for x in (px, py, t, c, d, reach, valid, edge_v))
+    p, b = px.shape
+    out = torch.empty(b, dtype=torch.float32)
+    return _counted(library().sepso_predicted_contact_count(
+        px.data_ptr(), py.data_ptr(), t.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(),
+        valid.data_ptr(), edge_v.data_ptr(), c.shape[0], float(radius), float(spread), float(horizon), tolerance,
+        MARGIN, out.data_ptr()), out)
 
 
 @contact_count.register_fake
 def _(px, py, c, d, reach, valid, radius, tolerance):
+    return px.new_empty(px.shape[1])
+
+
+@predicted_contact_count.register_fake
+def _(px, py, t, c, d, reach, valid, edge_v, radius, spread, horizon, tolerance):
     return px.new_empty(px.shape[1])

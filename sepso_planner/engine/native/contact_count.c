@@ -1,18 +1,25 @@
-/* The exact contact count of geometry.contact_count_lanes, on CPU, skipping what provably cannot touch.
+/* The exact contact counts of geometry.py on CPU, skipping what provably cannot touch.
 
-   Same inputs and the same float arithmetic as the tensor expression (compiled with
+   Same inputs and the same float arithmetic as the tensor expressions (compiled with
    -ffp-contract=off, so no product is fused into an addition), so the counts are equal:
    paths in lane layout px, py (P, B), B paths of P points; E obstacle rows c -> d with a
    per-row reach; the robot radius; the count (B,) written to out.
+   - sepso_contact_count: contact_count_lanes without the map (the obstacles as they are);
+   - sepso_predicted_contact_count: predicted_contact_count_lanes, given the paths already
+     cut at the horizon and each point's time t (P, B): each row's obstacle moves at its
+     velocity, so the path is tested in its frame (p - v t), with the clearance
+     radius + spread t of each segment's later end, and only segments that start within
+     the horizon count.
 
    Paths go eight at a time (one SIMD register of floats).  A row is tested in full only
-   where its own box, grown by the radius, its reach, the tolerance and a margin, meets the
-   box of at least one of the eight segments: a pair
-   further apart can neither cross nor come within reach (each near test compares a squared
-   distance that the margin keeps far from its bound).  The winding term of the segment's
-   start point is exactly 0 wherever that point's y lies outside the row's y range, as its
-   two comparisons on y are then false, so it is skipped there too.  Padding rows
-   (valid == 0) add nothing in the expression and are left out. */
+   where its own box, grown by its largest reach and a margin, meets the box of at least one
+   of the eight segments: a pair further apart can neither cross nor come within reach (each
+   near test compares a squared distance that the margin keeps far from its bound).  A
+   polygon whose grown box meets none of them is skipped whole: its near tests all fail, and
+   each start point lies outside its box, where the winding terms of its edges cancel.
+   Elsewhere the winding term of a segment's start point is exactly 0 wherever that point's
+   y lies outside the row's y range, as its two comparisons on y are then false.  Padding
+   rows (valid == 0) add nothing in the expression and are left out. */
 
 #include <math.h>
 #include <stdint.h>
@@ -24,12 +31,14 @@ typedef float vf __attribute__((vector_size(LANES * sizeof(float))));
 typedef int32_t vi __attribute__((vector_size(LANES * sizeof(float))));
 
 typedef struct {
-    float cx, cy, dx, dy, ex, ey, ee, reach2;
-    float x0, x1, y0, y1; /* the row's box grown by its whole reach and the margin */
+    float cx, cy, dx, dy, ex, ey, ee;
+    float extra;          /* what its reach adds to the clearance: reach + tolerance */
+    float vx, vy;         /* its obstacle's velocity (prediction) */
+    float x0, x1, y0, y1; /* the row's box grown by its largest reach and the margin */
     float ylo, yhi;       /* the row's own y range (winding) */
 } Row;
 
-/* A run of rows: a polygon's edges when `closed` (its last edge ends where its first starts), or a disc's row. */
+/* A run of rows: a polygon's edges when `closed` (a chain back to its first vertex, one velocity), or a disc's row. */
 typedef struct {
     int first, count, closed;
     float x0, x1, y0, y1; /* the union of its rows' grown boxes */
@@ -50,8 +59,17 @@ static inline vf pick(vi mask, vf a, vf b) { return (vf)((mask & (vi)a) | (~mask
 static inline vf vmin(vf a, vf b) { return pick(a < b, a, b); }
 static inline vf vmax(vf a, vf b) { return pick(a > b, a, b); }
 
+/* How an evaluation moves the rows: none (the scene as it is), or the prediction's. */
+typedef struct {
+    const float *t;   /* (P, B) each point's time, lane layout as the paths; NULL: no motion */
+    float radius, spread, horizon;
+} Motion;
+
+/* The squared reach of row r at clearance cl, as the expression forms it: (cl + (reach + tolerance))^2. */
+static inline vf reach2_at(const Row *r, vf cl) { vf reach = cl + splat(r->extra); return reach * reach; }
+
 /* Point o against row r: within reach (1 or 0) plus its winding term (+1, -1 or 0); t is returned for the crossing test. */
-static inline vf near_point(const Row *r, vf ox, vf oy, vf *t_out, int full) {
+static inline vf near_point(const Row *r, vf ox, vf oy, vf reach2, vf *t_out, int full) {
     vf ocx = ox - splat(r->cx), ocy = oy - splat(r->cy);
     vf ex = splat(r->ex), ey = splat(r->ey);
     vf t = ex * ocy - ey * ocx;
@@ -61,7 +79,7 @@ static inline vf near_point(const Row *r, vf ox, vf oy, vf *t_out, int full) {
     vi down = (dy <= oy) & (cy > oy) & (t < splat(0.0f));
     vf term = as_unit(up) - as_unit(down);
     if (!full) return term;
-    vf ee = splat(r->ee), reach2 = splat(r->reach2);
+    vf ee = splat(r->ee);
     vf dot = ex * ocx + ey * ocy;
     vi on_line = (t * t <= reach2 * ee) & (dot >= splat(0.0f)) & (dot <= ee);
     if (!(r->ee > 0.0f)) on_line = (vi)splat(0.0f);
@@ -70,7 +88,7 @@ static inline vf near_point(const Row *r, vf ox, vf oy, vf *t_out, int full) {
 }
 
 /* Segments a -> a + u of eight paths against row r: proper crossing or the row's start vertex within reach of the interior. */
-static inline vf near_segment(const Row *r, vf ax, vf ay, vf ux, vf uy, vf uu, vf t_a) {
+static inline vf near_segment(const Row *r, vf ax, vf ay, vf ux, vf uy, vf uu, vf reach2, vf t_a) {
     vf acx = splat(r->cx) - ax, acy = splat(r->cy) - ay;
     vf ex = splat(r->ex), ey = splat(r->ey);
     vf s_c = ux * acy - uy * acx;
@@ -78,7 +96,7 @@ static inline vf near_segment(const Row *r, vf ax, vf ay, vf ux, vf uy, vf uu, v
     vf zero = splat(0.0f);
     vi proper = (s_c * (s_c + k) < zero) & (t_a * (t_a - k) < zero);
     vf dot_c = ux * acx + uy * acy;
-    vi near_c = (s_c * s_c <= splat(r->reach2) * uu) & (dot_c >= zero) & (dot_c <= uu) & (uu > zero);
+    vi near_c = (s_c * s_c <= reach2 * uu) & (dot_c >= zero) & (dot_c <= uu) & (uu > zero);
     return as_unit(proper | near_c);
 }
 
@@ -89,8 +107,10 @@ static inline vf near_segment(const Row *r, vf ax, vf ay, vf ux, vf uy, vf uu, v
 /* Lanes whose point y lies in row r's y range (elsewhere its winding term is exactly 0). */
 static inline vi in_y_range(const Row *r, vf oy) { return (oy >= splat(r->ylo)) & (oy <= splat(r->yhi)); }
 
-static int make_rows(const float *c, const float *d, const float *reach, const uint8_t *valid, int64_t E, float radius,
-                     float tolerance, float margin, Row *rows) {
+/* The valid rows, with their boxes grown by `largest` clearance (the radius, plus spread times horizon
+   with prediction) plus each row's reach and the margin; v is (E, 2) or NULL.  Returns their count. */
+static int make_rows(const float *c, const float *d, const float *reach, const uint8_t *valid, const float *v,
+                     int64_t E, float largest, float tolerance, float margin, Row *rows) {
     int n = 0;
     for (int64_t e = 0; e < E; e++) {
         if (!valid[e]) continue;
@@ -98,10 +118,10 @@ static int make_rows(const float *c, const float *d, const float *reach, const u
         r->cx = c[2 * e]; r->cy = c[2 * e + 1]; r->dx = d[2 * e]; r->dy = d[2 * e + 1];
         r->ex = r->dx - r->cx; r->ey = r->dy - r->cy;
         r->ee = r->ex * r->ex + r->ey * r->ey;
-        float reach_r = radius + (reach[e] + tolerance);
-        r->reach2 = reach_r * reach_r;
+        r->extra = reach[e] + tolerance;
+        r->vx = v ? v[2 * e] : 0.0f; r->vy = v ? v[2 * e + 1] : 0.0f;
         float scale = fmaxf(fmaxf(fabsf(r->cx), fabsf(r->cy)), fmaxf(fabsf(r->dx), fabsf(r->dy)));
-        float grow = reach_r + margin * (1.0f + scale);
+        float grow = largest + r->extra + margin * (1.0f + scale);
         r->x0 = fminf(r->cx, r->dx) - grow; r->x1 = fmaxf(r->cx, r->dx) + grow;
         r->y0 = fminf(r->cy, r->dy) - grow; r->y1 = fmaxf(r->cy, r->dy) + grow;
         r->ylo = fminf(r->cy, r->dy); r->yhi = fmaxf(r->cy, r->dy);
@@ -118,7 +138,9 @@ static int make_loops(const Row *rows, int n, Loop *loops) {
         int last = i, closed = 1;
         if (rows[i].ee > 0.0f) { /* follow the chain of edges, each starting where the last ended, back to row i */
             while (!(rows[last].dx == rows[i].cx && rows[last].dy == rows[i].cy)) {
-                if (last + 1 == n || rows[last + 1].cx != rows[last].dx || rows[last + 1].cy != rows[last].dy) {
+                const Row *next = &rows[last + 1];
+                if (last + 1 == n || next->cx != rows[last].dx || next->cy != rows[last].dy
+                    || next->vx != rows[i].vx || next->vy != rows[i].vy) {
                     closed = 0;
                     break;
                 }
@@ -138,63 +160,96 @@ static int make_loops(const Row *rows, int n, Loop *loops) {
     return count;
 }
 
-/* One group of eight paths; x and y point at lane b0 of row 0 and rows are `stride` floats apart. */
+static inline vf load(const float *p) { vf v; memcpy(&v, p, sizeof v); return v; }
+
+/* One group of eight paths; x, y (and m->t) point at lane b0 of row 0, and rows are `stride` floats apart. */
 static vf count_group(const float *x, const float *y, int64_t stride, int64_t P, const Row *rows,
-                      const Loop *loops, int n_loops) {
-    vf count = splat(0.0f);
-    vf ax, ay, bx, by, t_a;
-    memcpy(&ax, x, sizeof ax); memcpy(&ay, y, sizeof ay);
+                      const Loop *loops, int n_loops, const Motion *m) {
+    vf count = splat(0.0f), zero = splat(0.0f), t_a;
+    vf ax = load(x), ay = load(y), ta = m->t ? load(m->t) : zero, bx, by, tb;
     for (int64_t s = 0; s < P; s++) {
         int last_point = s + 1 == P; /* the path's last point is tested on its own, as a point */
-        if (last_point) { bx = ax; by = ay; }
-        else { memcpy(&bx, x + (s + 1) * stride, sizeof bx); memcpy(&by, y + (s + 1) * stride, sizeof by); }
-        vf ux = bx - ax, uy = by - ay, uu = ux * ux + uy * uy;
-        vf x0 = vmin(ax, bx), x1 = vmax(ax, bx), y0 = vmin(ay, by), y1 = vmax(ay, by);  /* each lane's segment box */
+        if (last_point) { bx = ax; by = ay; tb = ta; }
+        else { bx = load(x + (s + 1) * stride); by = load(y + (s + 1) * stride); tb = m->t ? load(m->t + (s + 1) * stride) : zero; }
+        /* The clearance of a segment is its later end's; a segment that starts past the horizon counts nothing. */
+        vf cl = m->t ? splat(m->radius) + splat(m->spread) * tb : splat(m->radius);
+        vf soon = m->t && !last_point ? as_unit(ta < splat(m->horizon)) : splat(1.0f);
+        vf term = zero;
         for (int l = 0; l < n_loops; l++) {
             const Loop *loop = &loops[l];
-            /* No lane's segment comes near the polygon: no near test passes, and each lane's start point
-               lies outside the polygon's box by more than the margin, where its winding terms cancel. */
+            const Row *first = rows + loop->first;
+            vf qax = ax, qay = ay, qbx = bx, qby = by; /* the segment in this obstacle's frame */
+            if (m->t) {
+                qax = ax - splat(first->vx) * ta; qay = ay - splat(first->vy) * ta;
+                qbx = bx - splat(first->vx) * tb; qby = by - splat(first->vy) * tb;
+            }
+            vf x0 = vmin(qax, qbx), x1 = vmax(qax, qbx), y0 = vmin(qay, qby), y1 = vmax(qay, qby); /* lane boxes */
             if (loop->closed && !any(boxes_meet(loop, x0, x1, y0, y1))) continue;
-            for (const Row *r = rows + loop->first; r < rows + loop->first + loop->count; r++) {
+            vf ux = qbx - qax, uy = qby - qay, uu = ux * ux + uy * uy;
+            for (const Row *r = first; r < first + loop->count; r++) {
                 int full = any(boxes_meet(r, x0, x1, y0, y1));
-                if (!full && !any(in_y_range(r, ay))) continue;
-                count += near_point(r, ax, ay, &t_a, full);
-                if (full && !last_point) count += near_segment(r, ax, ay, ux, uy, uu, t_a);
+                if (!full && !any(in_y_range(r, qay))) continue;
+                vf reach2 = reach2_at(r, cl);
+                term += near_point(r, qax, qay, reach2, &t_a, full);
+                if (full && !last_point) term += near_segment(r, qax, qay, ux, uy, uu, reach2, t_a);
             }
         }
-        ax = bx; ay = by;
+        count += term * soon;
+        ax = bx; ay = by; ta = tb;
     }
     return count;
 }
 
 /* Counts of B paths of P points (lane layout, rows B floats apart) against E rows; 0 on success, -1 without memory. */
-int sepso_contact_count(const float *px, const float *py, int64_t P, int64_t B, const float *c, const float *d,
-                        const float *reach, const uint8_t *valid, int64_t E, float radius, float tolerance,
-                        float margin, float *out) {
+static int count_all(const float *px, const float *py, int64_t P, int64_t B, const float *c, const float *d,
+                     const float *reach, const uint8_t *valid, const float *v, int64_t E, float largest,
+                     float tolerance, float margin, const Motion *m, float *out) {
     Row *rows = malloc(sizeof(Row) * (E > 0 ? E : 1));
     Loop *loops = malloc(sizeof(Loop) * (E > 0 ? E : 1));
-    if (rows == NULL || loops == NULL) { free(rows); free(loops); return -1; }
-    int n_loops = make_loops(rows, make_rows(c, d, reach, valid, E, radius, tolerance, margin, rows), loops);
+    float *tail = malloc(sizeof(float) * 3 * LANES * P);
+    if (rows == NULL || loops == NULL || tail == NULL) { free(rows); free(loops); free(tail); return -1; }
+    int n_loops = make_loops(rows, make_rows(c, d, reach, valid, v, E, largest, tolerance, margin, rows), loops);
     int64_t full = B - B % LANES;
     for (int64_t b0 = 0; b0 < full; b0 += LANES) {
-        vf count = count_group(px + b0, py + b0, B, P, rows, loops, n_loops);
+        Motion at = *m;
+        if (m->t) at.t = m->t + b0;
+        vf count = count_group(px + b0, py + b0, B, P, rows, loops, n_loops, &at);
         memcpy(out + b0, &count, sizeof count);
     }
     if (full < B) { /* the last lanes, padded with copies of the last path */
         int64_t left = B - full;
-        float *tail = malloc(sizeof(float) * 2 * LANES * P);
-        if (tail == NULL) { free(rows); free(loops); return -1; }
         for (int64_t p = 0; p < P; p++)
             for (int64_t i = 0; i < LANES; i++) {
                 int64_t b = full + (i < left ? i : left - 1);
                 tail[p * LANES + i] = px[p * B + b];
                 tail[(P + p) * LANES + i] = py[p * B + b];
+                tail[(2 * P + p) * LANES + i] = m->t ? m->t[p * B + b] : 0.0f;
             }
-        vf count = count_group(tail, tail + P * LANES, LANES, P, rows, loops, n_loops);
+        Motion at = *m;
+        if (m->t) at.t = tail + 2 * P * LANES;
+        vf count = count_group(tail, tail + P * LANES, LANES, P, rows, loops, n_loops, &at);
         memcpy(out + full, &count, sizeof(float) * left);
-        free(tail);
     }
     free(rows);
     free(loops);
+    free(tail);
     return 0;
+}
+
+int sepso_contact_count(const float *px, const float *py, int64_t P, int64_t B, const float *c, const float *d,
+                        const float *reach, const uint8_t *valid, int64_t E, float radius, float tolerance,
+                        float margin, float *out) {
+    Motion none = {NULL, radius, 0.0f, 0.0f};
+    return count_all(px, py, P, B, c, d, reach, valid, NULL, E, radius, tolerance, margin, &none, out);
+}
+
+/* px, py cut at the horizon and t (P, B) each point's time (clamped to the horizon); v (E, 2) the rows' velocities. */
+int sepso_predicted_contact_count(const float *px, const float *py, const float *t, int64_t P, int64_t B,
+                                  const float *c, const float *d, const float *reach, const uint8_t *valid,
+                                  const float *v, int64_t E, float radius, float spread, float horizon,
+                                  float tolerance, float margin, float *out) {
+    Motion moving = {t, radius, spread, horizon};
+    float largest = radius + spread * horizon;
+    return count_all(px, py, P, B, c, d, reach, valid, v, E, largest > radius ? largest : radius, tolerance, margin,
+                     &moving, out);
 }
