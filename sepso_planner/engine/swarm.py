@@ -91,8 +91,8 @@ def init_state(x: torch.Tensor, v: torch.Tensor) -> SwarmState:
 def update_bests(state: SwarmState, fitness: torch.Tensor) -> SwarmState:
     """Fold the fitness ``(G, N)`` of ``state.x`` into Pbest, Gbest and Tbest."""
     d, g, n = state.x.shape
-    improved = fitness < state.pbest_f  # (G, N)
-    pbest_f = torch.where(improved, fitness, state.pbest_f)
+    pbest_f = torch.minimum(fitness, state.pbest_f)  # (G, N)
+    improved = pbest_f < state.pbest_f  # fitness < pbest_f, read from pbest_f rather than recomputed per dim
     pbest_x = torch.where(improved[None], state.x, state.pbest_x)  # (D, G, N)
     gbest_f, g_idx = pbest_f.min(dim=1)  # (G,)
     gbest_x = torch.gather(pbest_x, 2, g_idx.view(1, g, 1).expand(d, g, 1))  # (D, G, 1)
