@@ -53,7 +53,7 @@ RRT_BUDGETS = (1, 3, 10)  # RRT*'s time budget, in multiples of default SEPSO's 
 PLANNERS = ("sepso_default", "sepso_paper", "visibility_graph", *(f"rrt_star_{k}x" for k in RRT_BUDGETS))
 OPTIMUM = "visibility_graph"
 COLUMNS = (
-    "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s", "mean_length_m",
+    "scenario", "planner", "frames", "ms_mean", "ms_p95", "ms_p95_solvable", "plans_per_s", "mean_length_m",
     "length_ratio_to_optimum", "frames_colliding", "frames_no_path",
 )
 
@@ -141,6 +141,9 @@ def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outco
 def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: list[Outcome], frames) -> dict:
     """One table row: timing, lengths against the optimum, shapely-checked collisions, misses."""
     ms = 1e3 * np.array([o.seconds for o in outcomes])  # (F,)
+    # Frames the optimum solved: where no path exists a planner searches until its limit, and those frames
+    # alone can set the p95 (crowded: 16 of 100, each 50 iterations of SEPSO's AT).
+    solvable = ms[[best.waypoints is not None for best in optimum]]
     ratios = [o.length / best.length for o, best in zip(outcomes, optimum)
               if o.waypoints is not None and best.waypoints is not None and best.length > 0]
     walls = None if frames[0][0].grid is None else occupied_cells(frames[0][0].grid)
@@ -156,6 +159,7 @@ def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: lis
         "frames": len(outcomes),
         "ms_mean": float(ms.mean()),
         "ms_p95": float(np.percentile(ms, 95)),
+        "ms_p95_solvable": float(np.percentile(solvable, 95)) if solvable.size else float("nan"),
         "plans_per_s": float(1e3 / ms.mean()),
         "mean_length_m": float(np.mean(lengths)) if lengths else float("nan"),
         "length_ratio_to_optimum": float(np.mean(ratios)) if ratios else float("nan"),
@@ -166,13 +170,13 @@ def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: lis
 
 def format_table(rows: list[dict]) -> str:
     """The rows as a fixed-width text table."""
-    head = (f"{'scenario':<10}{'planner':<18}{'frames':>7}{'ms mean':>9}{'ms p95':>9}{'plans/s':>9}"
+    head = (f"{'scenario':<10}{'planner':<18}{'frames':>7}{'ms mean':>9}{'ms p95':>9}{'p95 solvable':>13}{'plans/s':>9}"
             f"{'length m':>10}{'/optimum':>10}{'colliding':>10}{'no path':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
             f"{r['scenario']:<10}{r['planner']:<18}{r['frames']:>7}{r['ms_mean']:>9.2f}{r['ms_p95']:>9.2f}"
-            f"{r['plans_per_s']:>9.1f}{r['mean_length_m']:>10.3f}{r['length_ratio_to_optimum']:>10.4f}"
+            f"{r['ms_p95_solvable']:>13.2f}{r['plans_per_s']:>9.1f}{r['mean_length_m']:>10.3f}{r['length_ratio_to_optimum']:>10.4f}"
             f"{r['frames_colliding']:>10}{r['frames_no_path']:>8}"
         )
     lines.append("(the optimum touches obstacles at its bends by construction, so the touching check counts it)")

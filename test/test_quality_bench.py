@@ -13,7 +13,7 @@ from sepso_planner.engine.geometry import contact_count
 from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 
 JSON_KEYS = {
-    "scenario", "planner", "frames", "ms_mean", "ms_p95", "plans_per_s",
+    "scenario", "planner", "frames", "ms_mean", "ms_p95", "ms_p95_solvable", "plans_per_s",
     "length_ratio_to_optimum", "frames_colliding", "frames_no_path",
 }
 SQUARE = ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))
@@ -46,6 +46,17 @@ def test_one_frame_smoke_run_writes_table_csv_png_and_json(tmp_path, capsys):
     with open(out / "quality.csv") as fh:
         assert len(list(csv.DictReader(fh))) == len(quality.PLANNERS)
     assert (out / "quality.png").stat().st_size > 0
+
+
+def test_the_solvable_p95_leaves_out_frames_without_any_path():
+    """A planner that searches 100 ms where no path exists keeps a 10 ms p95 over the frames that have one."""
+    scene = Scene((), Bounds(0.0, 0.0, 4.0, 4.0))
+    frames = [(scene, (0.5, 0.5), (3.5, 3.5))] * 20
+    line = np.array([(0.5, 0.5), (3.5, 3.5)])
+    optimum = [quality.Outcome(0.001, None if i < 2 else line) for i in range(20)]
+    outcomes = [quality.Outcome(0.1 if i < 2 else 0.01, None if i < 2 else line) for i in range(20)]
+    row = quality.summarise("toy", "slow_on_misses", outcomes, optimum, frames)
+    assert row["ms_p95"] > 50.0 and row["ms_p95_solvable"] == pytest.approx(10.0)
 
 
 def test_on_a_map_sepso_is_never_below_the_reference_and_its_paths_clear_the_walls(tmp_path):
