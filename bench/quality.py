@@ -141,8 +141,8 @@ def run_scenario(frames, base: PlannerConfig, seed: int) -> dict[str, list[Outco
 def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: list[Outcome], frames) -> dict:
     """One table row: timing, lengths against the optimum, shapely-checked collisions, misses."""
     ms = 1e3 * np.array([o.seconds for o in outcomes])  # (F,)
-    # Frames the optimum solved: where no path exists a planner searches until its limit, and those frames
-    # alone can set the p95 (crowded: 16 of 100, each 50 iterations of SEPSO's AT).
+    # Frames the optimum solved: where no path exists a planner may refuse at once (a start inside an
+    # obstacle) or search until its limit, so a p95 over every frame mixes those in with the plans.
     solvable = ms[[best.waypoints is not None for best in optimum]]
     ratios = [o.length / best.length for o, best in zip(outcomes, optimum)
               if o.waypoints is not None and best.waypoints is not None and best.length > 0]
