@@ -11,6 +11,7 @@ import torch
 
 from sepso_planner.engine import engine_store, hyperparams
 from sepso_planner.engine.config import PlannerConfig
+from sepso_planner.engine import native_contact
 from sepso_planner.engine.engine_store import EngineStore, EngineStoreError, StoreKey
 from sepso_planner.engine.geometry import contact_count_lanes
 from sepso_planner.engine.planner import Planner
@@ -86,6 +87,14 @@ def test_settings_applied_at_run_time_share_an_entry_and_compiled_ones_do_not():
         StoreKey.of(CONFIG.with_changes(prediction_horizon_s=4.0), WARMUP, threads).name  # on is on
     assert StoreKey.of(CONFIG, Scene((), BOUNDS, 0.06), threads).name != name  # the radius is compiled in
     assert StoreKey.of(CONFIG, WARMUP, threads + 1).name != name
+
+
+def test_an_entry_compiled_with_the_native_kernel_is_not_loaded_without_it(monkeypatch):
+    """Its step calls sepso::contact_count, which cannot run where the kernel is off."""
+    threads = torch.get_num_threads()
+    with_kernel = StoreKey.of(CONFIG, WARMUP, threads).name
+    monkeypatch.setattr(native_contact, "AVAILABLE", not native_contact.AVAILABLE)
+    assert StoreKey.of(CONFIG, WARMUP, threads).name != with_kernel
 
 
 def test_inputs_a_loaded_function_was_not_compiled_for_go_to_a_compile_here(built):

@@ -117,3 +117,11 @@ def test_the_environment_switch_turns_the_kernel_off():
     env = dict(os.environ, **{native_contact.ENV_SWITCH: "0"})
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=120, check=True)
     assert out.stdout.split() == ["False", "False"]
+
+
+def test_a_function_compiled_with_the_kernel_says_why_it_cannot_run_without_it(monkeypatch):
+    monkeypatch.setattr(native_contact, "library", lambda: None)
+    px = torch.zeros(2, 8)
+    edges = Edges(torch.zeros(1, 2), torch.ones(1, 2), torch.ones(1, dtype=torch.bool), torch.zeros(1))
+    with pytest.raises(RuntimeError, match=native_contact.ENV_SWITCH):
+        native(px, px, edges, 0.0)

@@ -4,8 +4,9 @@ A compiled engine (:class:`~sepso_planner.engine.planner.EngineFunctions`)
 depends only on a few of the planner's settings: the swarm and path sizes, the
 edge and map-cell capacities, the polish's shape, prediction on or off, the
 robot radius, the device and torch's thread count.  The store keys an entry by
-those, the torch and Python versions and a digest of this package's engine
-sources, so any change to what was compiled is a new entry; AT, PI, penalty
+those, the torch and Python versions, a digest of this package's engine
+sources and whether the native contact kernel is in use (a step compiled
+with it calls it), so any change to what was compiled is a new entry; AT, PI, penalty
 and prediction numbers are tensors or host-side settings and share an entry.
 
 - :meth:`EngineStore.load` gives the entry's functions, or None if there is none;
@@ -39,6 +40,7 @@ from pathlib import Path
 
 import torch
 
+from . import native_contact
 from .aot_build import BuildRequest, niced
 from .compiling import GUARD_FAILED, compile_static
 from .config import COMPILED_FIELDS, PlannerConfig
@@ -94,7 +96,8 @@ class StoreKey:
     @classmethod
     def of(cls, config: PlannerConfig, scene: Scene, threads: int) -> "StoreKey":
         fields = dict(compiled_config(config).as_dict(), robot_radius=scene.robot_radius, map=scene.grid is not None,
-                      threads=threads, torch=torch.__version__, python=sys.version, sources=sources_digest())
+                      threads=threads, torch=torch.__version__, python=sys.version, sources=sources_digest(),
+                      native_contact=native_contact.AVAILABLE)  # a step compiled with the kernel calls it
         return cls(tuple(sorted(fields.items())))
 
     @property

@@ -111,6 +111,15 @@ def applies(px, capacity: int) -> bool:
             and (px.shape[0] - 1) * px.shape[1] * capacity >= MIN_TRIPLES)
 
 
+def _kernel():
+    """The loaded library; a function compiled with the operator and run where it is off cannot fall back."""
+    lib = library()
+    if lib is None:
+        raise RuntimeError("the native contact kernel is off or did not build in this process, but a function "
+                           f"compiled with it was called (see {ENV_SWITCH} and the engine store's key)")
+    return lib
+
+
 def _counted(done: int, out: torch.Tensor) -> torch.Tensor:
     if done != 0:
         raise MemoryError("the native contact kernel could not allocate its row table")
@@ -127,7 +136,7 @@ def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.
     px, py, c, d, reach, valid = (t.contiguous() for t in (px, py, c, d, reach, valid))
     p, b = px.shape
     out = torch.empty(b, dtype=torch.float32)
-    return _counted(library().sepso_contact_count(
+    return _counted(_kernel().sepso_contact_count(
         px.data_ptr(), py.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(), valid.data_ptr(),
         c.shape[0], float(radius), tolerance, MARGIN, out.data_ptr()), out)
 
@@ -144,7 +153,7 @@ def predicted_contact_count(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor,
     px, py, t, c, d, reach, valid, edge_v = (x.contiguous() for x in (px, py, t, c, d, reach, valid, edge_v))
     p, b = px.shape
     out = torch.empty(b, dtype=torch.float32)
-    return _counted(library().sepso_predicted_contact_count(
+    return _counted(_kernel().sepso_predicted_contact_count(
         px.data_ptr(), py.data_ptr(), t.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(),
         valid.data_ptr(), edge_v.data_ptr(), c.shape[0], float(radius), float(spread), float(horizon), tolerance,
         MARGIN, out.data_ptr()), out)
