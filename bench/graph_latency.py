@@ -28,9 +28,7 @@ import numpy as np
 from sepso_planner.demo import processes
 from sepso_planner.demo.summary import truly_free
 from sepso_planner.nodes import plan_report
-from sepso_planner.nodes import planner_params as pp
 
-NODE_RADIUS = pp.defaults()["robot_radius"]  # the planner runs with the defaults
 
 
 def rss_mb(pid: int) -> float:
@@ -72,7 +70,7 @@ def measure(args, out: Path) -> dict:
         recorder.destroy_node()
         rclpy.try_shutdown()
     write_frames_csv(records, out / "frames.csv")
-    return summarise(records, rss_start, rss_end)
+    return summarise(records, rss_start, rss_end, processes.planner_parameter(params, "robot_radius"))
 
 
 FRAME_COLUMNS = ("stamp_s", "latency_ms", "plan_ms", "overhead_ms", "iterations", "stop_reason", "collision_free")
@@ -109,13 +107,16 @@ def _spin_for(node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.02)
 
 
-def summarise(records: list, rss_start: float, rss_end: float, radius: float = NODE_RADIUS) -> dict:
+def summarise(records: list, rss_start: float, rss_end: float, radius: float) -> dict:
     """The figures over ``records`` (FrameRecord of every frame after warm-up, answered or not).
 
     ``collision_free_ratio`` is the benchmark's own verdict: each received
-    path against the sim's obstacles of its frame at ``radius`` (the node's
-    robot radius), with shapely; ``reported_free_ratio`` is what the
-    planner said of its paths, beside it.
+    path against the sim's obstacles of its frame at ``radius``, the robot
+    radius in the params file the planner was started with (the paper's 0 m
+    here: until the sixteenth session the node's default 0.08 m was assumed,
+    and 89 % of the paper model's paths were counted as colliding), with
+    shapely; ``reported_free_ratio`` is what the planner said of its paths,
+    beside it.
     """
     planned = [r for r in records if r.status is not None and not plan_report.was_skipped(r.status)]
     latency = np.array([r.latency_ms("path") for r in planned if r.path is not None])

@@ -30,14 +30,22 @@ def frame(k: int, plan_ms: float | None, latency_ms: float = 0.0, path=((0.0, 0.
 
 def test_the_collision_free_ratio_is_the_benchmarks_own_check_not_the_planners_word():
     through = frame(1, 10.0, path=((0.0, 1.5), (3.0, 1.5)))  # the planner says free; it crosses the square
-    grazing = frame(2, 10.0, path=((0.0, 0.95), (3.0, 0.95)))  # 5 cm off: within the node's 8 cm radius
-    row = graph_latency.summarise([frame(0, 10.0), through, grazing], 0.0, 0.0)
+    grazing = frame(2, 10.0, path=((0.0, 0.95), (3.0, 0.95)))  # 5 cm off: within an 8 cm radius
+    row = graph_latency.summarise([frame(0, 10.0), through, grazing], 0.0, 0.0, radius=0.08)
     assert row["reported_free_ratio"] == 1.0 and row["collision_free_ratio"] == pytest.approx(1 / 3)
+    point_robot = graph_latency.summarise([frame(0, 10.0), through, grazing], 0.0, 0.0, radius=0.0)
+    assert point_robot["collision_free_ratio"] == pytest.approx(2 / 3)  # 5 cm off is free for a point robot
+
+
+def test_the_planner_graph_latency_starts_is_a_point_robot_so_its_judge_must_be_too(tmp_path):
+    """measure() judges at the params file's radius: the paper model's 0 m, not the node's default 8 cm."""
+    params = graph_latency.processes.write_params_file(tmp_path / "params.yaml", {})
+    assert graph_latency.processes.planner_parameter(params, "robot_radius") == 0.0
 
 
 def test_latency_is_stamp_to_path_and_overhead_is_latency_less_the_frames_own_plan_time():
     records = [frame(k, 10.0 + k, latency_ms=14.0 + k) for k in range(100)] + [frame(100, None)]
-    row = graph_latency.summarise(records, 400.0, 401.0)
+    row = graph_latency.summarise(records, 400.0, 401.0, 0.0)
     assert REQUIRED <= set(row)
     assert (row["frames"], row["frames_planned"], row["frames_skipped"]) == (101, 100, 1)
     assert row["latency_ms_mean"] == pytest.approx(14.0 + 49.5, abs=1e-3)
@@ -52,13 +60,13 @@ def test_latency_is_stamp_to_path_and_overhead_is_latency_less_the_frames_own_pl
 def test_a_frame_answered_skipped_counts_as_skipped_not_as_a_plan_without_a_free_path():
     skipped = frame(1, None)
     skipped.status = {"code": 28, "status": "SKIPPED", "message": "not planned: the frame stamped (2, 0) came first"}
-    row = graph_latency.summarise([frame(0, 10.0), skipped, frame(2, 10.0)], 0.0, 0.0)
+    row = graph_latency.summarise([frame(0, 10.0), skipped, frame(2, 10.0)], 0.0, 0.0, 0.0)
     assert (row["frames_planned"], row["frames_skipped"], row["collision_free_ratio"]) == (2, 1, 1.0)
 
 
 def test_a_frame_queued_behind_a_long_plan_shows_as_overhead():
     records = [frame(0, 40.0, latency_ms=44.0), frame(1, 10.0, latency_ms=25.0)]  # waited 11 ms for the core
-    row = graph_latency.summarise(records, 0.0, 0.0)
+    row = graph_latency.summarise(records, 0.0, 0.0, 0.0)
     assert row["overhead_ms_mean"] == pytest.approx((4.0 + 15.0) / 2, abs=1e-3)
 
 
