@@ -30,7 +30,6 @@ from sepso_planner.demo.summary import truly_free
 from sepso_planner.nodes import plan_report
 
 
-
 def rss_mb(pid: int) -> float:
     """Resident set size of process ``pid`` in MiB (Linux /proc)."""
     for line in Path(f"/proc/{pid}/status").read_text().splitlines():

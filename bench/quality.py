@@ -170,13 +170,14 @@ def summarise(scenario: str, planner: str, outcomes: list[Outcome], optimum: lis
 
 def format_table(rows: list[dict]) -> str:
     """The rows as a fixed-width text table."""
-    head = (f"{'scenario':<10}{'planner':<18}{'frames':>7}{'ms mean':>9}{'ms p95':>9}{'p95 solvable':>13}{'plans/s':>9}"
-            f"{'length m':>10}{'/optimum':>10}{'colliding':>10}{'no path':>8}")
+    head = (f"{'scenario':<10}{'planner':<18}{'frames':>7}{'ms mean':>9}{'ms p95':>9}{'p95 solvable':>13}"
+            f"{'plans/s':>9}{'length m':>10}{'/optimum':>10}{'colliding':>10}{'no path':>8}")
     lines = [head, "-" * len(head)]
     for r in rows:
         lines.append(
             f"{r['scenario']:<10}{r['planner']:<18}{r['frames']:>7}{r['ms_mean']:>9.2f}{r['ms_p95']:>9.2f}"
-            f"{r['ms_p95_solvable']:>13.2f}{r['plans_per_s']:>9.1f}{r['mean_length_m']:>10.3f}{r['length_ratio_to_optimum']:>10.4f}"
+            f"{r['ms_p95_solvable']:>13.2f}{r['plans_per_s']:>9.1f}{r['mean_length_m']:>10.3f}"
+            f"{r['length_ratio_to_optimum']:>10.4f}"
             f"{r['frames_colliding']:>10}{r['frames_no_path']:>8}"
         )
     lines.append("(the optimum touches obstacles at its bends by construction, so the touching check counts it)")

@@ -4,19 +4,21 @@ Inductor's fused loop for :func:`~sepso_planner.engine.geometry.contact_count_la
 (and for the prediction's :func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`)
 tests every (segment, row, path) triple, padding rows included, about 2.2 ns
 each: on a crowded scene most of them are segments and rows metres apart.  The
-C kernel takes eight paths at a time and tests a row in full only where its
-box, grown by the clearance and a margin, meets the eight segments' box (see
-the C file for why what it skips is provably 0), with the same float
-arithmetic as the tensor expression.  It runs as the custom operators
-``sepso::contact_count`` and ``sepso::predicted_contact_count``, so a compiled step calls it like any kernel, and
-outside the GIL (ctypes releases it), so the node's other threads run
-meanwhile.
+C kernel takes eight paths at a time, skips a polygon whose box, grown by the
+clearance and a margin, meets none of the eight segments' boxes, and tests a
+row in full only where its own grown box meets one of them (see the C file for
+why what it skips is provably 0), with the same float arithmetic as the tensor
+expression.  It runs as the custom operators ``sepso::contact_count`` and
+``sepso::predicted_contact_count``, so a compiled step calls them like any
+kernel, and outside the GIL (ctypes releases it), so the node's other threads
+run meanwhile.
 
 The C file is compiled once per machine with the system's C compiler (the
 one inductor needs anyway) into ``$XDG_CACHE_HOME/sepso_planner/native``,
-keyed by its source, the flags and the CPU, when this module is imported.  Without a compiler,
-or with ``SEPSO_NATIVE_CONTACT=0`` in the environment, :data:`AVAILABLE` is False
-and the tensor expression runs instead, with the same counts.
+keyed by its source, the flags and the CPU, when this module is imported.
+Without a compiler, or with ``SEPSO_NATIVE_CONTACT=0`` in the environment,
+:data:`AVAILABLE` is False and the tensor expression runs instead, with the
+same counts.
 """
 
 from __future__ import annotations
