@@ -12,3 +12,4 @@ sim:
     lockstep_timeout_s: 5.0   # 0 = wait forever
     follow_plan: false        # closed loop: the start drives along the latest plan
     robot_speed: 0.2          # m/s, with follow_plan
+    wait_for_subscribers: 0   # hold the first frame until obstacles, start and goal each have this many subscribers

@@ -105,6 +105,23 @@ def test_listens_to_the_planner_only_while_lockstep_or_follow_plan_needs_it(sim_
     assert g.spin_until(lambda: subscribed() == 2, timeout=5.0)
 
 
+def test_the_first_frame_is_held_until_the_asked_for_subscribers_are_there():
+    """A recorder started beside a lockstep planner sees the run from the sim's first frame on."""
+    g = Graph()
+    try:
+        sim = g.add(SimNode(context=g.context, parameter_overrides=[Parameter("wait_for_subscribers", value=2),
+                                                                       Parameter("rate_hz", value=20.0)]))
+        first = g.add(Listener(context=g.context))
+        g.spin_for(1.0)
+        assert first.got["obstacles"] == [] and first.got["start"] == [] and sim.frame == 0
+        second = g.add(Listener(context=g.context))
+        topics = ("obstacles", "start", "goal")
+        assert g.spin_until(lambda: all(node.got[t] for node in (first, second) for t in topics), timeout=10.0)
+        assert sim.frame == 0 and first.stamps()[0] == second.stamps()[0] == first.stamps("start")[0]
+    finally:
+        g.close()
+
+
 @pytest.mark.parametrize("sim_graph", [{"rate_hz": 20.0}], indirect=True)
 @pytest.mark.parametrize(
     "name, value, reason",

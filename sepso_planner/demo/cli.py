@@ -53,6 +53,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     return args
 
 
+def recording_subscribers(args) -> int:
+    """Subscribers each of the sim's frame topics has in a demo run: the planner, the recorder and the bag."""
+    return 2 if args.no_bag else 3
+
+
 def node_overrides(args, scenario) -> dict[str, dict]:
     """Parameters that differ from config/{sim,planner}.yaml for this run."""
     frame_dt = scenario.frame_dt if args.frame_dt is None else args.frame_dt
@@ -66,7 +71,7 @@ def node_overrides(args, scenario) -> dict[str, dict]:
                        edge_capacities=[edge_capacity_for(rows, minimum=32)])
     return {
         "sim": {"scenario": args.scenario, "lockstep": not args.free_running, "rate_hz": args.rate_hz,
-                "time_scale": frame_dt * args.rate_hz},
+                "time_scale": frame_dt * args.rate_hz, "wait_for_subscribers": recording_subscribers(args)},
         "planner": planner,
     }
 
@@ -75,9 +80,11 @@ def record_run(args, params: Path, domain: int, radius: float, walls=None) -> tu
     """Start the nodes and spin a recorder (and the bag) until ``args.frames`` frames are planned (or time is
     up), a line per frame; the records, the wall time and the nodes' exit codes.
 
-    The recorder joins the graph before the nodes start: the sim holds its first frame only until the
-    planner answers it, and a planner whose engines load from the store answers within seconds, sooner
-    than a recorder that joined after it would have been matched (it then saw frames from about 30 on).
+    The run is recorded from the sim's first frame.  A lockstep sim holds that frame only until the
+    planner answers it, and an uncompiled planner answers within a frame period, so the recorder must be
+    matched on both sides first: the planner starts alone, the sim once the planner is ready and its
+    ``plan`` and ``plan_status`` reach the recorder, and the sim holds its first frame until the
+    recorder (and the bag) subscribe to its topics (``wait_for_subscribers``, set by :func:`node_overrides`).
     """
     from rclpy.executors import SingleThreadedExecutor
 
@@ -94,7 +101,7 @@ def record_run(args, params: Path, domain: int, radius: float, walls=None) -> tu
         bag = BagRecorder(args.out / "run.mcap")
         executor.add_node(bag)
     try:
-        with processes.NodeProcesses(params, args.out / "logs", domain) as nodes:
+        with processes.NodeProcesses(params, args.out / "logs", domain, nodes=("planner",)) as nodes:
             return _spin_until_done(args, executor, recorder, nodes)
     finally:
         for node in (recorder, bag):
@@ -107,14 +114,15 @@ def record_run(args, params: Path, domain: int, radius: float, walls=None) -> tu
 
 
 def _spin_until_done(args, executor, recorder, nodes) -> tuple[list, float, dict]:
-    """Wait for the planner to be ready, record ``args.frames`` frames, stop the nodes."""
+    """Wait for the planner to be ready and matched, start the sim, record ``args.frames`` frames, stop the nodes."""
     deadline = time.monotonic() + args.startup_timeout
-    while not recorder.ready:
+    while not (recorder.ready and recorder.planner_matched):
         executor.spin_once(timeout_sec=0.1)
         if nodes.failed() or time.monotonic() > deadline:
             raise RuntimeError(f"the planner did not become ready; exited: {nodes.failed()}\n{nodes.log('planner')[-2000:]}")
     notices = [d["message"] for d in recorder.lifecycle if d["status"] == "READY"]
     print(f"planner ready{': ' + notices[-1] if notices else ''}", flush=True)
+    nodes.start("sim")
     t0 = time.monotonic()
     while len(recorder.completed) < args.frames and not nodes.failed():
         executor.spin_once(timeout_sec=0.1)

@@ -102,14 +102,18 @@ class NodeProcesses:
         self.procs: dict[str, subprocess.Popen] = {}
 
     def __enter__(self) -> "NodeProcesses":
-        self.log_dir.mkdir(parents=True, exist_ok=True)
-        env = node_environment(self.domain_id, self.transport)
         for name in self.nodes:
-            log = open(self.log_dir / f"{name}.log", "w")
-            cmd = [sys.executable, "-m", NODES[name], "--ros-args", "--params-file", str(self.params_file)]
-            self.procs[name] = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
-            log.close()
+            self.start(name)
         return self
+
+    def start(self, name: str) -> None:
+        """Start the node ``name`` (a key of :data:`NODES`) now; ``__enter__`` starts those given as ``nodes``."""
+        self.log_dir.mkdir(parents=True, exist_ok=True)
+        log = open(self.log_dir / f"{name}.log", "w")
+        cmd = [sys.executable, "-m", NODES[name], "--ros-args", "--params-file", str(self.params_file)]
+        env = node_environment(self.domain_id, self.transport)
+        self.procs[name] = subprocess.Popen(cmd, env=env, stdout=log, stderr=subprocess.STDOUT)
+        log.close()
 
     def failed(self) -> dict[str, int]:
         """Nodes that have already exited, with their exit codes."""

@@ -101,8 +101,15 @@ class FrameRecorder(Node):
         if poses:
             self.create_subscription(PoseStamped, "start", self._storing("start", pose_xy), RECORD_QOS)
             self.create_subscription(PoseStamped, "goal", self._storing("goal", pose_xy), RECORD_QOS)
-        self.create_subscription(Path, "plan", self._storing("path", path_points), RECORD_QOS)
-        self.create_subscription(String, "plan_status", self._on_status, STATUS_QOS)
+        self._planner_topics = (
+            self.create_subscription(Path, "plan", self._storing("path", path_points), RECORD_QOS),
+            self.create_subscription(String, "plan_status", self._on_status, STATUS_QOS),
+        )
+
+    @property
+    def planner_matched(self) -> bool:
+        """Whether ``plan`` and ``plan_status`` each have a publisher here: a plan sent from now on is recorded."""
+        return all(sub.get_publisher_count() > 0 for sub in self._planner_topics)
 
     @property
     def ready(self) -> bool:

@@ -47,6 +47,7 @@ PARAMS = (
     ParamSpec("lockstep_timeout_s", 5.0, "In lockstep, advance anyway after this long without a plan, once a first plan came (0: never)", (0.0, 3600.0)),
     ParamSpec("follow_plan", False, "Closed loop: the start drives along the latest plan instead of its scripted motion"),
     ParamSpec("robot_speed", 0.2, "Speed of the start along the plan when follow_plan is on, m/s", (0.0, 10.0)),
+    ParamSpec("wait_for_subscribers", 0, "Hold a scenario's first frame until obstacles, start and goal each have this many subscribers (0: publish at once)", (0, 64)),
 )
 
 
@@ -72,6 +73,7 @@ class SimNode(NamesUndeclared, Node):
         self._listen_to_planner()
         self.add_on_set_parameters_callback(self._validate)
         self.add_post_set_parameters_callback(self._apply)
+        self._held_logged = False  # the first frame's hold has been logged
         self._timer = self.create_timer(1.0 / self._p["rate_hz"], self._tick)
         self.get_logger().info(
             f"scenario '{self._sim.scenario.name}': {len(self._sim.scenario.obstacles)} obstacles, "
@@ -142,6 +144,8 @@ class SimNode(NamesUndeclared, Node):
     def _tick(self) -> None:
         """Free-running: advance and publish.  Lockstep: republish while waiting, advance on timeout."""
         if self._frame_header is None:
+            if self._subscribers_missing():
+                return
             self._publish_frame()
         elif not self._p["lockstep"]:
             self._advance()
@@ -150,6 +154,21 @@ class SimNode(NamesUndeclared, Node):
             self._advance()
         else:
             self._publish_frame(self._frame_header)
+
+    def _subscribers_missing(self) -> bool:
+        """Whether the first frame is held: a recorder that asked for ``wait_for_subscribers`` must see it.
+
+        A lockstep planner may answer the first frame within a frame period, before a recorder started
+        beside it has matched the sim; the recorded run then lacks its first frames."""
+        wanted = self._p["wait_for_subscribers"]
+        counts = [pub.get_subscription_count() for pub in (self._pub_obstacles, self._pub_start, self._pub_goal)]
+        if min(counts) >= wanted:
+            return False
+        if not self._held_logged:
+            self._held_logged = True
+            self.get_logger().info(f"holding the first frame until obstacles, start and goal have {wanted} "
+                                   f"subscribers each (now {counts})")
+        return True
 
     def _lockstep_timed_out(self) -> bool:
         """Only once a planner has answered: before that the first frame waits for it however long."""
