@@ -128,9 +128,18 @@ def _counted(done: int, out: torch.Tensor) -> torch.Tensor:
     return out
 
 
-@torch.library.custom_op("sepso::contact_count", mutates_args=())
-def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.Tensor, reach: torch.Tensor,
-                  valid: torch.Tensor, radius: torch.Tensor, tolerance: float) -> torch.Tensor:
+# The operators, registered as plain CPU kernels of a library rather than with ``torch.library.custom_op``:
+# custom_op's Python wrappers (autograd, aliasing checks) cost about 60 us a call, the kernel's own call
+# about 7 us, and a plan calls it once an iteration.
+OPERATORS = torch.library.Library("sepso", "DEF")
+OPERATORS.define("contact_count(Tensor px, Tensor py, Tensor c, Tensor d, Tensor reach, Tensor valid, Tensor radius, "
+                 "float tolerance) -> Tensor")
+OPERATORS.define("predicted_contact_count(Tensor px, Tensor py, Tensor t, Tensor c, Tensor d, Tensor reach, "
+                 "Tensor valid, Tensor edge_v, Tensor radius, Tensor spread, Tensor horizon, float tolerance) -> Tensor")
+
+
+def _contact_count_cpu(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.Tensor, reach: torch.Tensor,
+                       valid: torch.Tensor, radius: torch.Tensor, tolerance: float) -> torch.Tensor:
     """Contact counts ``(B,)`` of paths ``px, py`` ``(P, B)`` against rows ``c -> d`` ``(E, 2)``; see the module docstring.
 
     ``valid`` is read as bytes (a bool tensor's layout); every tensor is float32 otherwise.
@@ -143,11 +152,11 @@ def contact_count(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.
         c.shape[0], float(radius), tolerance, MARGIN, out.data_ptr()), out)
 
 
-@torch.library.custom_op("sepso::predicted_contact_count", mutates_args=())
-def predicted_contact_count(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor, c: torch.Tensor, d: torch.Tensor,
-                            reach: torch.Tensor, valid: torch.Tensor, edge_v: torch.Tensor, radius: torch.Tensor,
-                            spread: torch.Tensor, horizon: torch.Tensor, tolerance: float) -> torch.Tensor:
-    """:func:`contact_count` with each row's obstacle moving at ``edge_v`` ``(E, 2)``: the prediction's ``Q_p`` ``(B,)``.
+def _predicted_contact_count_cpu(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor, c: torch.Tensor,
+                                 d: torch.Tensor, reach: torch.Tensor, valid: torch.Tensor, edge_v: torch.Tensor,
+                                 radius: torch.Tensor, spread: torch.Tensor, horizon: torch.Tensor,
+                                 tolerance: float) -> torch.Tensor:
+    """The contact count with each row's obstacle moving at ``edge_v`` ``(E, 2)``: the prediction's ``Q_p`` ``(B,)``.
 
     ``px, py`` are the paths already cut at ``horizon`` and ``t`` ``(P, B)`` each point's time
     (``geometry._clip_to_horizon``); the clearance grows by ``spread`` per second.
@@ -161,11 +170,15 @@ def predicted_contact_count(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor,
         MARGIN, out.data_ptr()), out)
 
 
-@contact_count.register_fake
-def _(px, py, c, d, reach, valid, radius, tolerance):
+def _one_count_per_path(px, *_):
+    """What either operator returns, for tracing: one count per path ``(B,)``."""
     return px.new_empty(px.shape[1])
 
 
-@predicted_contact_count.register_fake
-def _(px, py, t, c, d, reach, valid, edge_v, radius, spread, horizon, tolerance):
-    return px.new_empty(px.shape[1])
+OPERATORS.impl("contact_count", _contact_count_cpu, "CPU")
+OPERATORS.impl("predicted_contact_count", _predicted_contact_count_cpu, "CPU")
+for _name in ("contact_count", "predicted_contact_count"):
+    torch.library.register_fake(f"sepso::{_name}", _one_count_per_path, lib=OPERATORS)
+
+contact_count = torch.ops.sepso.contact_count.default
+predicted_contact_count = torch.ops.sepso.predicted_contact_count.default
