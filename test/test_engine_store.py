@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from sepso_planner.engine import engine_store, hyperparams
+from sepso_planner.engine.compiling import compile_ahead
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine import native_contact
 from sepso_planner.engine.engine_store import EngineStore, EngineStoreError, StoreKey
@@ -56,7 +57,10 @@ def test_an_engine_built_in_a_child_process_plans_exactly_as_one_compiled_here(b
         a, b = prebuilt.plan(scene, start, goal), here.plan(scene, start, goal)
         assert a.collision_free and (a.status, a.iterations, a.polished_from) == (b.status, b.iterations, b.polished_from)
         np.testing.assert_array_equal(a.waypoints, b.waypoints)
-    assert all(f.fallback is None for f in functions)  # every call was one the child compiled for
+    loaded = [f for f in functions if isinstance(f, engine_store.Checked)]
+    assert all(f.fallback is None for f in loaded)  # every call was one the child compiled for
+    # the few-point check runs uncompiled where the native kernel runs (an eager call of it is the cheapest)
+    assert (functions.kernel is contact_count_lanes) == native_contact.AVAILABLE and len(loaded) == 3 - native_contact.AVAILABLE
 
 
 def test_a_stored_engine_loads_in_a_fraction_of_its_build_and_once_per_process(built):
@@ -97,14 +101,19 @@ def test_an_entry_compiled_with_the_native_kernel_is_not_loaded_without_it(monke
     assert StoreKey.of(CONFIG, WARMUP, threads).name != with_kernel
 
 
-def test_inputs_a_loaded_function_was_not_compiled_for_go_to_a_compile_here(built):
-    _, functions, _ = built
-    px, py = torch.rand(5, 64) * 4, torch.rand(5, 64) * 4  # (P, B) lanes, another batch than the kernel's own
+def test_inputs_a_loaded_function_was_not_compiled_for_go_to_a_compile_here(tmp_path):
     edges = Scene((WALL,), BOUNDS, 0.07).to_tensors(32, "cpu").edges
+    px, py = torch.rand(5, 2) * 4, torch.rand(5, 2) * 4  # (P, B) lanes: what it is compiled for
+    compile_ahead(contact_count_lanes, (px, py, edges, 0.07), {}).save_compiled_function(str(tmp_path / "kernel.bin"))
+    with open(tmp_path / "kernel.bin", "rb") as fh:
+        checked = engine_store.Checked(torch.compiler.load_compiled_function(fh), contact_count_lanes, "kernel")
+    torch.testing.assert_close(checked(px, py, edges, 0.07), contact_count_lanes(px, py, edges, 0.07))
+    assert checked.fallback is None
+    other_x, other_y = torch.rand(5, 64) * 4, torch.rand(5, 64) * 4  # another batch
     with pytest.warns(RuntimeWarning, match="refused its inputs"):
-        counts = functions.kernel(px, py, edges, 0.07)
-    torch.testing.assert_close(counts, contact_count_lanes(px, py, edges, 0.07))
-    assert functions.kernel.fallback is not None
+        counts = checked(other_x, other_y, edges, 0.07)
+    torch.testing.assert_close(counts, contact_count_lanes(other_x, other_y, edges, 0.07))
+    assert checked.fallback is not None
 
 
 def test_a_build_that_fails_says_why_and_stores_nothing(tmp_path):

@@ -52,6 +52,37 @@ def test_counts_equal_the_expression_on_scenario_frames(name, capacity, radius):
         assert torch.equal(native(px, py, edges, radius), expected)
 
 
+@pytest.mark.parametrize("threads", [2, 3, 8])
+def test_counts_do_not_depend_on_the_thread_count(threads):
+    """The kernel shares its groups of eight paths among torch's threads; each count is still its own."""
+    scene, start, goal = stepped_frames(scenario_io.load("crowded"), 2)[1]
+    edges = scene.to_tensors(256, "cpu").edges
+    px, py = swarm_paths(start, goal, 4099, 10, 0.5, seed=7)  # 512 groups of eight and three paths left over
+    before = torch.get_num_threads()
+    try:
+        torch.set_num_threads(threads)
+        shared = native(px, py, edges, 0.05)
+    finally:
+        torch.set_num_threads(before)
+    assert torch.equal(shared, contact_count_expression(px, py, edges, 0.05))
+
+
+def test_a_forked_child_counts_on_threads_of_its_own():
+    """The kernel keeps its threads between calls; a child forked from a process that used them has none."""
+    code = (
+        "import os, torch; from sepso_planner.engine import native_contact as n;"
+        "torch.set_num_threads(2); px = torch.rand(10, 4096); py = torch.rand(10, 4096);"
+        "rows = (torch.tensor([[0.2, 0.2], [0.6, 0.2]]), torch.tensor([[0.6, 0.2], [0.2, 0.2]]),"
+        " torch.zeros(2), torch.ones(2, dtype=torch.bool), torch.tensor(0.05), 1e-5);"
+        "first = n.contact_count(px, py, *rows); pid = os.fork();"
+        "same = pid != 0 or torch.equal(n.contact_count(px, py, *rows), first);"
+        "os._exit(0 if same else 3) if pid == 0 else None;"
+        "print(os.waitpid(pid, 0)[1] == 0, int(first.sum()) > 0)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True)
+    assert out.stdout.split() == ["True", "True"]
+
+
 def test_discs_and_grazing_paths_count_as_the_expression_does():
     square = Obstacle("box", ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0)))
     scene = Scene((square,), Bounds(-5, -5, 5, 5), discs=(Disc("person", (-1.0, 0.5), 0.3),))
@@ -105,10 +136,18 @@ def test_the_compiled_count_runs_the_kernel_and_agrees():
     assert torch.equal(compiled(px, py, edges, 0.05), contact_count_expression(px, py, edges, 0.05))
 
 
-def test_small_calls_stay_with_the_fused_expression():
-    assert not native_contact.applies(torch.zeros(3, 300), 32)  # a polish round's 300 three-point paths
-    assert native_contact.applies(torch.zeros(10, 1360), 32)  # a swarm's evaluation
-    assert not native_contact.applies(torch.zeros(10, 1360, dtype=torch.float64), 32)
+def test_small_compiled_calls_stay_with_the_fused_expression_and_eager_ones_take_the_kernel(monkeypatch):
+    """A polish round's 300 three-point paths stay fused when compiled; eagerly (a plan's check of its
+    start and goal) the kernel is cheaper than the expression at any size."""
+    scene, start, goal = stepped_frames(scenario_io.load("paper"), 1)[0]
+    edges = scene.to_tensors(32, "cpu").edges
+    px, py = swarm_paths(start, goal, 300, 3, 0.5, seed=2)
+    loaded, calls = native_contact.library(), []
+    monkeypatch.setattr(native_contact, "_kernel", lambda: calls.append(1) or loaded)
+    expected = contact_count_expression(px, py, edges, 0.0)
+    assert torch.equal(compile_static(contact_count_lanes)(px, py, edges, 0.0), expected) and calls == []
+    assert torch.equal(contact_count_lanes(px, py, edges, 0.0), expected) and calls == [1]
+    assert not native_contact.applies(px.double(), 32)
 
 
 def test_the_environment_switch_turns_the_kernel_off():

@@ -37,7 +37,7 @@ import torch
 from .compiling import compile_ahead
 from .config import PlannerConfig
 from .hyperparams import HyperParams
-from .planner import EAGER, EngineFunctions, Planner
+from .planner import EAGER, EngineFunctions, Planner, compiled_fields
 from .scene import Scene
 
 NICENESS = 10  # CPU weight about a tenth of a planning thread's on a shared core (Linux CFS)
@@ -71,11 +71,14 @@ class CompiledOnFirstCall:
 def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
     """Compile the engine ``request`` describes into ``out_dir`` (one ``<name>.bin`` per function); seconds each."""
     torch.set_num_threads(request.threads)
-    recorders = EngineFunctions(*(CompiledOnFirstCall(fn) for fn in EAGER))
+    names = compiled_fields(request.config.torch_device())
+    recorders = EngineFunctions(*(CompiledOnFirstCall(fn) if name in names else fn
+                                  for name, fn in zip(EngineFunctions._fields, EAGER)))
     planner = Planner(request.config.with_changes(compile=False), request.hyper, functions=recorders)
     planner.warmup(request.scene)
     seconds = {}
-    for name, recorder in zip(EngineFunctions._fields, recorders):
+    for name in names:
+        recorder = getattr(recorders, name)
         if recorder.compiled is None:
             raise RuntimeError(f"the warm-up never called {name}: nothing to compile for it")
         recorder.compiled.save_compiled_function(str(out_dir / f"{name}.bin"))

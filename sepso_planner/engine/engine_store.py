@@ -45,7 +45,7 @@ from .aot_build import BuildRequest, niced
 from .compiling import GUARD_FAILED, compile_static
 from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
-from .planner import EAGER, EngineFunctions
+from .planner import EAGER, EngineFunctions, compiled_fields
 from .scene import Scene
 
 MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
@@ -144,21 +144,24 @@ class EngineStore:
 
     def has(self, config: PlannerConfig, scene: Scene) -> bool:
         """Whether the entry for ``config`` and ``scene`` is stored (nothing is loaded to say so)."""
-        return self._complete(self._folder(config, scene))
+        return self._complete(self._folder(config, scene), config)
 
     def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
         """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
         folder = self._folder(config, scene)
         if folder in _LOADED:
             return _LOADED[folder]
-        if not self._complete(folder):
+        if not self._complete(folder, config):
             return None
         try:
             os.utime(folder)  # recently used
         except OSError:  # a store shared read-only: it is not pruned from here anyway
             pass
-        loaded = []
+        loaded, names = [], compiled_fields(config.torch_device())
         for name, original in zip(EngineFunctions._fields, EAGER):
+            if name not in names:  # runs uncompiled (see compiled_fields)
+                loaded.append(original)
+                continue
             with open(folder / f"{name}.bin", "rb") as fh:
                 loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
         _LOADED[folder] = EngineFunctions(*loaded)
@@ -190,8 +193,8 @@ class EngineStore:
         return self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
 
     @staticmethod
-    def _complete(folder: Path) -> bool:
-        return all((folder / f"{name}.bin").is_file() for name in EngineFunctions._fields)
+    def _complete(folder: Path, config: PlannerConfig) -> bool:
+        return all((folder / f"{name}.bin").is_file() for name in compiled_fields(config.torch_device()))
 
     def _run_builder(self, request: Path, out: Path) -> None:
         cmd = niced([sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())])

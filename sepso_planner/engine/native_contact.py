@@ -11,7 +11,8 @@ why what it skips is provably 0), with the same float arithmetic as the tensor
 expression.  It runs as the custom operators ``sepso::contact_count`` and
 ``sepso::predicted_contact_count``, so a compiled step calls them like any
 kernel, and outside the GIL (ctypes releases it), so the node's other threads
-run meanwhile.
+run meanwhile.  A call shares its groups of eight paths among as many threads
+as torch's intra-op thread count; the counts do not depend on how many.
 
 The C file is compiled once per machine with the system's C compiler (the
 one inductor needs anyway) into ``$XDG_CACHE_HOME/sepso_planner/native``,
@@ -38,7 +39,7 @@ import torch
 
 SOURCE = Path(__file__).parent / "native" / "contact_count.c"
 # No contraction of a product into an addition: the kernel must round as the tensor expression does.
-FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-shared", "-fPIC")
+FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-pthread", "-shared", "-fPIC")
 MARGIN = 1e-4  # metres per metre of coordinate (plus one): what the boxes grow by beyond the reach
 ENV_SWITCH = "SEPSO_NATIVE_CONTACT"
 
@@ -89,10 +90,10 @@ def library() -> ctypes.CDLL | None:
         warnings.warn(f"the native contact kernel did not build ({detail}): the tensor expression runs instead",
                       RuntimeWarning, stacklevel=2)
         return None
-    ptr, size, real = ctypes.c_void_p, ctypes.c_int64, ctypes.c_float
-    lib.sepso_contact_count.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, ptr]
+    ptr, size, real, count = ctypes.c_void_p, ctypes.c_int64, ctypes.c_float, ctypes.c_int
+    lib.sepso_contact_count.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, count, ptr]
     lib.sepso_predicted_contact_count.argtypes = [ptr, ptr, ptr, size, size, ptr, ptr, ptr, ptr, ptr, size, real,
-                                                  real, real, real, real, ptr]
+                                                  real, real, real, real, count, ptr]
     for fn in (lib.sepso_contact_count, lib.sepso_predicted_contact_count):
         fn.restype = ctypes.c_int
     return lib
@@ -101,16 +102,19 @@ def library() -> ctypes.CDLL | None:
 AVAILABLE = library() is not None  # decided at import: a compiled step reads it as a constant
 
 
-# Calls of fewer (segment, row, path) triples go to the fused expression: the operator's call costs about
-# 80 us and breaks inductor's fusion around it (with every call native, the paper scene's polish took
-# 2.0 ms a plan instead of 1.6).
+# Compiled calls of fewer (segment, row, path) triples go to the fused expression: the operator's call breaks
+# inductor's fusion around it (with every call native, the paper scene's polish took 2.0 ms a plan instead
+# of 1.6).  Eager calls have no fusion to lose: they always take the kernel.
 MIN_TRIPLES = 100_000
 
 
 def applies(px, capacity: int) -> bool:
-    """Whether paths ``px`` ``(P, B)`` against ``capacity`` rows go to the native kernel (float32, CPU, large enough)."""
-    return (AVAILABLE and isinstance(px, torch.Tensor) and px.device.type == "cpu" and px.dtype == torch.float32
-            and (px.shape[0] - 1) * px.shape[1] * capacity >= MIN_TRIPLES)
+    """Whether paths ``px`` ``(P, B)`` against ``capacity`` rows go to the native kernel: float32 on the CPU, and
+    when compiled, at least :data:`MIN_TRIPLES` triples (an eager call of a few points, such as a plan's check of
+    its start and goal, costs about 30 us there against 150-200 us as a compiled or eager expression)."""
+    if not (AVAILABLE and isinstance(px, torch.Tensor) and px.device.type == "cpu" and px.dtype == torch.float32):
+        return False
+    return not torch.compiler.is_compiling() or (px.shape[0] - 1) * px.shape[1] * capacity >= MIN_TRIPLES
 
 
 def _kernel():
@@ -149,7 +153,7 @@ def _contact_count_cpu(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: t
     out = torch.empty(b, dtype=torch.float32)
     return _counted(_kernel().sepso_contact_count(
         px.data_ptr(), py.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(), valid.data_ptr(),
-        c.shape[0], float(radius), tolerance, MARGIN, out.data_ptr()), out)
+        c.shape[0], float(radius), tolerance, MARGIN, torch.get_num_threads(), out.data_ptr()), out)
 
 
 def _predicted_contact_count_cpu(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor, c: torch.Tensor,
@@ -167,7 +171,7 @@ def _predicted_contact_count_cpu(px: torch.Tensor, py: torch.Tensor, t: torch.Te
     return _counted(_kernel().sepso_predicted_contact_count(
         px.data_ptr(), py.data_ptr(), t.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(),
         valid.data_ptr(), edge_v.data_ptr(), c.shape[0], float(radius), float(spread), float(horizon), tolerance,
-        MARGIN, out.data_ptr()), out)
+        MARGIN, torch.get_num_threads(), out.data_ptr()), out)
 
 
 def _one_count_per_path(px, *_):

@@ -28,7 +28,7 @@ from typing import Callable, NamedTuple
 import numpy as np
 import torch
 
-from . import swarm
+from . import native_contact, swarm
 from .compiling import compile_static
 from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, points_in_collision, to_lanes
@@ -88,14 +88,22 @@ class EngineFunctions(NamedTuple):
 EAGER = EngineFunctions(tensor_iteration, contact_count_lanes, polish)
 
 
+def compiled_fields(device: torch.device) -> tuple[str, ...]:
+    """The engine functions that are compiled for ``device``: all three, except the kernel where the native one
+    runs (the CPU), as an eager call of a plan's few-point check runs it in about 30 us, a compiled one 150-200."""
+    native = native_contact.AVAILABLE and device.type == "cpu"
+    return tuple(name for name in EngineFunctions._fields if not (native and name == "kernel"))
+
+
 def default_functions(config: PlannerConfig, iteration: Callable | None = None) -> EngineFunctions:
     """The functions a planner for ``config`` runs unless given others: compiled in this process when
-    ``config.compile``; a custom ``iteration`` runs as given, beside the eager kernel."""
+    ``config.compile`` (those of :func:`compiled_fields`); a custom ``iteration`` runs as given, beside the eager kernel."""
     if not config.compile:
         return EAGER._replace(step=iteration or tensor_iteration)
-    if iteration is not None:
-        return EngineFunctions(iteration, contact_count_lanes, compile_static(polish))
-    return EngineFunctions(*(compile_static(fn) for fn in EAGER))
+    compiled = compiled_fields(config.torch_device())
+    chosen = EngineFunctions(*(compile_static(fn) if name in compiled else fn
+                               for name, fn in zip(EngineFunctions._fields, EAGER)))
+    return chosen if iteration is None else chosen._replace(step=iteration, kernel=contact_count_lanes)
 
 
 class SearchSetup(NamedTuple):

@@ -11,7 +11,8 @@
      radius + spread t of each segment's later end, and only segments that start within
      the horizon count.
 
-   Paths go eight at a time (one SIMD register of floats).  A row is tested in full only
+   Paths go eight at a time (one SIMD register of floats), the groups of eight shared among the
+   threads the caller allows (torch's intra-op thread count).  A row is tested in full only
    where its own box, grown by its largest reach and a margin, meets the box of at least one
    of the eight segments: a pair further apart can neither cross nor come within reach (each
    near test compares a squared distance that the margin keeps far from its bound).  A
@@ -22,6 +23,7 @@
    rows (valid == 0) add nothing in the expression and are left out. */
 
 #include <math.h>
+#include <pthread.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -200,22 +202,129 @@ static vf count_group(const float *x, const float *y, int64_t stride, int64_t P,
     return count;
 }
 
-/* Counts of B paths of P points (lane layout, rows B floats apart) against E rows; 0 on success, -1 without memory. */
+/* What one thread of a call counts: lane groups first, first + step, ... below `full` (eight paths each). */
+typedef struct {
+    const float *px, *py;
+    int64_t P, B, full, first, step;
+    const Row *rows;
+    const Loop *loops;
+    int n_loops;
+    const Motion *m;
+    float *out;
+} Share;
+
+static void *count_share(void *arg) {
+    const Share *w = arg;
+    for (int64_t g = w->first; g * LANES < w->full; g += w->step) {
+        int64_t b0 = g * LANES;
+        Motion at = *w->m;
+        if (w->m->t) at.t = w->m->t + b0;
+        vf count = count_group(w->px + b0, w->py + b0, w->B, w->P, w->rows, w->loops, w->n_loops, &at);
+        memcpy(w->out + b0, &count, sizeof count);
+    }
+    return NULL;
+}
+
+/* A pool of worker threads kept between calls (starting a thread costs 50-70 us here, about a fifth of a
+   paper-scene count).  One call uses it at a time; a call that finds it busy counts on its own thread.  A
+   forked child starts with an empty pool, as it has none of its parent's threads. */
+#define MIN_GROUPS_PER_THREAD 32
+#define MAX_THREADS 64
+static struct {
+    pthread_mutex_t use;            /* held by the call that uses the pool */
+    pthread_mutex_t lock;           /* guards what follows */
+    pthread_cond_t go, done;
+    int workers;                    /* threads started */
+    long generation;                /* one per job posted */
+    int pending;                    /* shares of the current job not yet counted */
+    const Share *shares;            /* the current job: share i + 1 goes to worker i */
+    int n_shares;
+} pool = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER,
+          0, 0, 0, NULL, 0};
+
+static void *worker(void *arg) {
+    int index = (int)(intptr_t)arg;
+    long seen = 0;
+    pthread_mutex_lock(&pool.lock);
+    for (;;) {
+        while (pool.generation == seen) pthread_cond_wait(&pool.go, &pool.lock);
+        seen = pool.generation;
+        if (index + 1 >= pool.n_shares) continue;
+        const Share *mine = &pool.shares[index + 1];
+        pthread_mutex_unlock(&pool.lock);
+        count_share((void *)mine);
+        pthread_mutex_lock(&pool.lock);
+        if (--pool.pending == 0) pthread_cond_signal(&pool.done);
+    }
+    return NULL;
+}
+
+static void empty_pool_in_child(void) {
+    pthread_mutex_init(&pool.use, NULL);
+    pthread_mutex_init(&pool.lock, NULL);
+    pthread_cond_init(&pool.go, NULL);
+    pthread_cond_init(&pool.done, NULL);
+    pool.workers = 0;
+    pool.pending = 0;
+}
+
+static void register_fork_handler(void) { pthread_atfork(NULL, NULL, empty_pool_in_child); }
+
+/* Start workers until there are `wanted` (called with pool.use held); returns how many of them there are. */
+static int grow_pool(int wanted) {
+    static pthread_once_t once = PTHREAD_ONCE_INIT;
+    pthread_once(&once, register_fork_handler);
+    while (pool.workers < wanted) {
+        pthread_t id;
+        pthread_attr_t attr;
+        pthread_attr_init(&attr);
+        pthread_attr_setdetachstate(&attr, PTHREAD_CREATE_DETACHED);
+        int failed = pthread_create(&id, &attr, worker, (void *)(intptr_t)pool.workers);
+        pthread_attr_destroy(&attr);
+        if (failed) break;
+        pool.workers++;
+    }
+    return pool.workers < wanted ? pool.workers : wanted;
+}
+
+/* Split the full lane groups among up to `threads` threads, this one included; each group's count is its own, so
+   the counts do not depend on the split.  Fewer than MIN_GROUPS_PER_THREAD groups a thread run on this one alone. */
+static void count_groups(const Share *all, int threads) {
+    int64_t groups = all->full / LANES;
+    int64_t wanted = groups / MIN_GROUPS_PER_THREAD;
+    int n = (int)(wanted < threads ? wanted : threads);
+    if (n > MAX_THREADS) n = MAX_THREADS;
+    if (n < 2 || pthread_mutex_trylock(&pool.use) != 0) { count_share((void *)all); return; }
+    n = 1 + grow_pool(n - 1);
+    Share shares[MAX_THREADS];
+    for (int i = 0; i < n; i++) { shares[i] = *all; shares[i].first = i; shares[i].step = n; }
+    pthread_mutex_lock(&pool.lock);
+    pool.shares = shares;
+    pool.n_shares = n;
+    pool.pending = n - 1;
+    pool.generation++;
+    pthread_cond_broadcast(&pool.go);
+    pthread_mutex_unlock(&pool.lock);
+    count_share(&shares[0]);
+    pthread_mutex_lock(&pool.lock);
+    while (pool.pending > 0) pthread_cond_wait(&pool.done, &pool.lock);
+    pthread_mutex_unlock(&pool.lock);
+    pthread_mutex_unlock(&pool.use);
+}
+
+/* Counts of B paths of P points (lane layout, rows B floats apart) against E rows, on up to `threads` threads;
+   0 on success, -1 without memory. */
 static int count_all(const float *px, const float *py, int64_t P, int64_t B, const float *c, const float *d,
                      const float *reach, const uint8_t *valid, const float *v, int64_t E, float largest,
-                     float tolerance, float margin, const Motion *m, float *out) {
+                     float tolerance, float margin, const Motion *m, int threads, float *out) {
     Row *rows = malloc(sizeof(Row) * (E > 0 ? E : 1));
     Loop *loops = malloc(sizeof(Loop) * (E > 0 ? E : 1));
     float *tail = malloc(sizeof(float) * 3 * LANES * P);
     if (rows == NULL || loops == NULL || tail == NULL) { free(rows); free(loops); free(tail); return -1; }
     int n_loops = make_loops(rows, make_rows(c, d, reach, valid, v, E, largest, tolerance, margin, rows), loops);
     int64_t full = B - B % LANES;
-    for (int64_t b0 = 0; b0 < full; b0 += LANES) {
-        Motion at = *m;
-        if (m->t) at.t = m->t + b0;
-        vf count = count_group(px + b0, py + b0, B, P, rows, loops, n_loops, &at);
-        memcpy(out + b0, &count, sizeof count);
-    }
+    Share all = {px, py, P, B, full, 0, 1, rows, loops, n_loops, m, out};
+    count_groups(&all, threads);
     if (full < B) { /* the last lanes, padded with copies of the last path */
         int64_t left = B - full;
         for (int64_t p = 0; p < P; p++)
@@ -238,18 +347,18 @@ static int count_all(const float *px, const float *py, int64_t P, int64_t B, con
 
 int sepso_contact_count(const float *px, const float *py, int64_t P, int64_t B, const float *c, const float *d,
                         const float *reach, const uint8_t *valid, int64_t E, float radius, float tolerance,
-                        float margin, float *out) {
+                        float margin, int threads, float *out) {
     Motion none = {NULL, radius, 0.0f, 0.0f};
-    return count_all(px, py, P, B, c, d, reach, valid, NULL, E, radius, tolerance, margin, &none, out);
+    return count_all(px, py, P, B, c, d, reach, valid, NULL, E, radius, tolerance, margin, &none, threads, out);
 }
 
 /* px, py cut at the horizon and t (P, B) each point's time (clamped to the horizon); v (E, 2) the rows' velocities. */
 int sepso_predicted_contact_count(const float *px, const float *py, const float *t, int64_t P, int64_t B,
                                   const float *c, const float *d, const float *reach, const uint8_t *valid,
                                   const float *v, int64_t E, float radius, float spread, float horizon,
-                                  float tolerance, float margin, float *out) {
+                                  float tolerance, float margin, int threads, float *out) {
     Motion moving = {t, radius, spread, horizon};
     float largest = radius + spread * horizon;
     return count_all(px, py, P, B, c, d, reach, valid, v, E, largest > radius ? largest : radius, tolerance, margin,
-                     &moving, out);
+                     &moving, threads, out);
 }
