@@ -109,8 +109,10 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
 
 
 def polish_picks(picks: list[int]) -> dict:
-    """How often the answer came from the best free particle, a group's best, or no polish."""
-    return {"best_free": picks.count(0), "group_best": sum(p >= 1 for p in picks), "none": picks.count(-1)}
+    """How often the answer came from the best free particle, a group's best, or no polish; and how often from
+    each candidate (``by_candidate[0]`` the best free particle, ``[g]`` group g's best)."""
+    return {"best_free": picks.count(0), "group_best": sum(p >= 1 for p in picks), "none": picks.count(-1),
+            "by_candidate": [picks.count(i) for i in range(max(picks, default=-1) + 1)]}
 
 
 def format_profile(rows: list[dict]) -> str:
@@ -124,6 +126,8 @@ def format_profile(rows: list[dict]) -> str:
         lines.append(f"{r['variant']:<12}" + "".join(f"{ms[name]:>12.3f}" for name in STAGES)
                      + f"{per_iteration:>10.3f}{sum(ms.values()):>9.3f}"
                      + f"  {picks['best_free']} / {picks['group_best']} / {picks['none']}")
+    lines += [f"{r['variant']:<12}polish wins by candidate (free best, then group 1, 2, ...): "
+              + " ".join(map(str, r["polish_picks"]["by_candidate"])) for r in rows if r["polish_picks"]["by_candidate"]]
     return "\n".join(lines)
 
 

@@ -17,7 +17,9 @@ def test_a_small_run_prints_the_profile_and_its_stages_add_up_to_the_plan_time(t
     stages = row["stage_ms"]
     assert set(stages) == set(plan_rate.STAGES) and stages["iterations"] > 0 and stages["route"] < 0.5  # no map
     assert sum(stages.values()) == pytest.approx(row["ms_per_frame"], rel=0.05)
-    assert sum(row["polish_picks"].values()) == 3  # every frame's answer is accounted for
+    picks = row["polish_picks"]
+    assert picks["best_free"] + picks["group_best"] + picks["none"] == 3  # every frame's answer is accounted for
+    assert sum(picks["by_candidate"]) == 3 - picks["none"] and picks["by_candidate"][0] == picks["best_free"]
     assert dtpso["polish_picks"]["none"] == 3  # the paper's baseline: no polish, and no PI either
     assert dtpso["frames_colliding"] == 3 - dtpso["frames_collision_free"]
 
