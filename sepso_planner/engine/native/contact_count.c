@@ -237,8 +237,8 @@ static struct {
     int workers;                    /* threads started */
     long generation;                /* one per job posted */
     int pending;                    /* shares of the current job not yet counted */
-    const Share *shares;            /* the current job: share i + 1 goes to worker i */
-    int n_shares;
+    const Share *shares;            /* the current job: share i + 1 goes to worker i; none between jobs, so a */
+    int n_shares;                   /* worker started after a job (its generation unseen) finds nothing to do */
 } pool = {PTHREAD_MUTEX_INITIALIZER, PTHREAD_MUTEX_INITIALIZER, PTHREAD_COND_INITIALIZER, PTHREAD_COND_INITIALIZER,
           0, 0, 0, NULL, 0};
 
@@ -266,6 +266,8 @@ static void empty_pool_in_child(void) {
     pthread_cond_init(&pool.done, NULL);
     pool.workers = 0;
     pool.pending = 0;
+    pool.shares = NULL;
+    pool.n_shares = 0;
 }
 
 static void register_fork_handler(void) { pthread_atfork(NULL, NULL, empty_pool_in_child); }
@@ -308,6 +310,8 @@ static void count_groups(const Share *all, int threads) {
     count_share(&shares[0]);
     pthread_mutex_lock(&pool.lock);
     while (pool.pending > 0) pthread_cond_wait(&pool.done, &pool.lock);
+    pool.shares = NULL; /* the job's shares live in this frame */
+    pool.n_shares = 0;
     pthread_mutex_unlock(&pool.lock);
     pthread_mutex_unlock(&pool.use);
 }
