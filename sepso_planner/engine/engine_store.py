@@ -144,20 +144,21 @@ class EngineStore:
 
     def has(self, config: PlannerConfig, scene: Scene) -> bool:
         """Whether the entry for ``config`` and ``scene`` is stored (nothing is loaded to say so)."""
-        return self._complete(self._folder(config, scene), config)
+        return self._complete(self._folder(config, scene), compiled_fields(config.torch_device()))
 
     def load(self, config: PlannerConfig, scene: Scene) -> EngineFunctions | None:
         """The stored functions for an engine of ``config`` warmed up on ``scene``, or None if none are stored."""
         folder = self._folder(config, scene)
         if folder in _LOADED:
             return _LOADED[folder]
-        if not self._complete(folder, config):
+        names = compiled_fields(config.torch_device())
+        if not self._complete(folder, names):
             return None
         try:
             os.utime(folder)  # recently used
         except OSError:  # a store shared read-only: it is not pruned from here anyway
             pass
-        loaded, names = [], compiled_fields(config.torch_device())
+        loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
             if name not in names:  # runs uncompiled (see compiled_fields)
                 loaded.append(original)
@@ -193,8 +194,9 @@ class EngineStore:
         return self.root / StoreKey.of(config, scene, torch.get_num_threads()).name
 
     @staticmethod
-    def _complete(folder: Path, config: PlannerConfig) -> bool:
-        return all((folder / f"{name}.bin").is_file() for name in compiled_fields(config.torch_device()))
+    def _complete(folder: Path, names: tuple[str, ...]) -> bool:
+        """Whether ``folder`` holds the compiled function of every one of ``names``."""
+        return all((folder / f"{name}.bin").is_file() for name in names)
 
     def _run_builder(self, request: Path, out: Path) -> None:
         cmd = niced([sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())])

@@ -100,10 +100,10 @@ def default_functions(config: PlannerConfig, iteration: Callable | None = None) 
     ``config.compile`` (those of :func:`compiled_fields`); a custom ``iteration`` runs as given, beside the eager kernel."""
     if not config.compile:
         return EAGER._replace(step=iteration or tensor_iteration)
-    compiled = compiled_fields(config.torch_device())
+    compiled = compiled_fields(config.torch_device()) if iteration is None else ("polish",)
     chosen = EngineFunctions(*(compile_static(fn) if name in compiled else fn
                                for name, fn in zip(EngineFunctions._fields, EAGER)))
-    return chosen if iteration is None else chosen._replace(step=iteration, kernel=contact_count_lanes)
+    return chosen if iteration is None else chosen._replace(step=iteration)
 
 
 class SearchSetup(NamedTuple):

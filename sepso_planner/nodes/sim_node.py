@@ -114,7 +114,7 @@ class SimNode(NamesUndeclared, Node):
         if names & self.SCENE_PARAMETERS:
             self._sim = DynamicScene(self._load(self._p))
             self._publish_map()
-            self._frame_header = None
+            self._frame_header, self._held_logged = None, False  # a new scenario's first frame is held again
         if "rate_hz" in names:
             self._timer.cancel()
             self._timer = self.create_timer(1.0 / self._p["rate_hz"], self._tick)
