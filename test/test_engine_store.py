@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.engine import engine_store, hyperparams
-from sepso_planner.engine.compiling import compile_ahead
+from sepso_planner.engine import engine_store, exported, hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine import native_contact
 from sepso_planner.engine.engine_store import EngineStore, EngineStoreError, StoreKey
@@ -104,9 +103,8 @@ def test_an_entry_compiled_with_the_native_kernel_is_not_loaded_without_it(monke
 def test_inputs_a_loaded_function_was_not_compiled_for_go_to_a_compile_here(tmp_path):
     edges = Scene((WALL,), BOUNDS, 0.07).to_tensors(32, "cpu").edges
     px, py = torch.rand(5, 2) * 4, torch.rand(5, 2) * 4  # (P, B) lanes: what it is compiled for
-    compile_ahead(contact_count_lanes, (px, py, edges, 0.07), {}).save_compiled_function(str(tmp_path / "kernel.bin"))
-    with open(tmp_path / "kernel.bin", "rb") as fh:
-        checked = engine_store.Checked(torch.compiler.load_compiled_function(fh), contact_count_lanes, "kernel")
+    exported.export(contact_count_lanes, (px, py, edges, 0.07), {}, tmp_path / "kernel.pt2")
+    checked = engine_store.Checked(exported.load(tmp_path / "kernel.pt2"), contact_count_lanes, "kernel")
     torch.testing.assert_close(checked(px, py, edges, 0.07), contact_count_lanes(px, py, edges, 0.07))
     assert checked.fallback is None
     other_x, other_y = torch.rand(5, 64) * 4, torch.rand(5, 64) * 4  # another batch

@@ -15,7 +15,7 @@ import pytest
 import torch
 
 from sepso_planner.engine import native_contact
-from sepso_planner.engine.compiling import compile_static
+from sepso_planner.engine.exported import ExportOnFirstCall
 from sepso_planner.engine import geometry
 from sepso_planner.engine.geometry import CONTACT_TOLERANCE, Edges, contact_count_expression, contact_count_lanes
 from sepso_planner.engine.scene import Bounds, Disc, Obstacle, Scene
@@ -132,7 +132,7 @@ def test_the_compiled_count_runs_the_kernel_and_agrees():
     edges = scene.to_tensors(256, "cpu").edges
     px, py = swarm_paths(start, goal, 1360, 10, 0.3, seed=7)
     assert native_contact.applies(px, 256)
-    compiled = compile_static(contact_count_lanes)
+    compiled = ExportOnFirstCall(contact_count_lanes)
     assert torch.equal(compiled(px, py, edges, 0.05), contact_count_expression(px, py, edges, 0.05))
 
 
@@ -145,7 +145,7 @@ def test_small_compiled_calls_stay_with_the_fused_expression_and_eager_ones_take
     loaded, calls = native_contact.library(), []
     monkeypatch.setattr(native_contact, "_kernel", lambda: calls.append(1) or loaded)
     expected = contact_count_expression(px, py, edges, 0.0)
-    assert torch.equal(compile_static(contact_count_lanes)(px, py, edges, 0.0), expected) and calls == []
+    assert torch.equal(ExportOnFirstCall(contact_count_lanes)(px, py, edges, 0.0), expected) and calls == []
     assert torch.equal(contact_count_lanes(px, py, edges, 0.0), expected) and calls == [1]
     assert not native_contact.applies(px.double(), 32)
 

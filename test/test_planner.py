@@ -12,7 +12,8 @@ from shapely.geometry import LineString, Polygon
 from sepso_planner.engine import hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine import planner as planner_module
-from sepso_planner.engine.planner import Planner
+from sepso_planner.engine.exported import ExportOnFirstCall
+from sepso_planner.engine.planner import Planner, compiled_fields
 from sepso_planner.engine.scene import Bounds, Obstacle, Scene
 from sepso_planner.engine.status import PlanStatus, StopReason
 from sepso_sim import scenario as scenario_io
@@ -223,17 +224,20 @@ def test_hyper_parameters_with_the_wrong_group_count_are_refused():
         Planner(SMALL.with_changes(groups=4), paper_hyper())
 
 
+def compiled_variants(p: Planner) -> list[int]:
+    """How many packages each of a planner's compiled functions holds (one per signature it met)."""
+    return [len(f.variants) for f in p.functions if isinstance(f, ExportOnFirstCall)]
+
+
 def test_compiled_plans_do_not_recompile_when_the_obstacle_count_changes():
     cfg = PlannerConfig(groups=8, particles=16, waypoints=4, compile=True, device="cpu", edge_capacity=32, refine_rounds=1)
     p = planner(cfg)
     p.warmup(Scene((WALL,), BOUNDS))
-    torch._dynamo.config.error_on_recompile = True
-    try:
-        for obstacles in [(WALL, U_CUP), (BOX,), (WALL, BOX)]:
-            result = p.plan(Scene(obstacles, BOUNDS), (0.5, 0.5), (3.7, 0.5))
-            assert result.iterations > 0
-    finally:
-        torch._dynamo.config.error_on_recompile = False
+    assert compiled_variants(p) == [1] * len(compiled_fields(p.device))
+    for obstacles in [(WALL, U_CUP), (BOX,), (WALL, BOX)]:
+        result = p.plan(Scene(obstacles, BOUNDS), (0.5, 0.5), (3.7, 0.5))
+        assert result.iterations > 0
+    assert compiled_variants(p) == [1] * len(compiled_fields(p.device))
 
 
 def test_penalty_and_prediction_values_change_without_a_recompile():
@@ -245,13 +249,10 @@ def test_penalty_and_prediction_values_change_without_a_recompile():
     p.warmup(Scene((moving,), BOUNDS))
     changes = [dict(alpha=0.5), dict(beta=3.0), dict(prediction_weight=0.7), dict(robot_speed=0.5),
                dict(prediction_horizon_s=3.0), dict(prediction_spread=0.1)]
-    torch._dynamo.config.error_on_recompile = True
-    try:
-        for change in changes:
-            p.config = p.config.with_changes(**change)
-            assert p.plan(Scene((moving,), BOUNDS), (0.5, 0.5), (3.7, 0.5)).iterations > 0
-    finally:
-        torch._dynamo.config.error_on_recompile = False
+    for change in changes:
+        p.config = p.config.with_changes(**change)
+        assert p.plan(Scene((moving,), BOUNDS), (0.5, 0.5), (3.7, 0.5)).iterations > 0
+    assert compiled_variants(p) == [1] * len(compiled_fields(p.device))
 
 
 @pytest.mark.skipif(not torch.cuda.is_available(), reason="needs CUDA")

@@ -3,12 +3,12 @@
 A compile inside the planner node's process shares the GIL with the planning
 thread, and torch.compile holds it for stretches of up to a few hundred ms, so
 a rebuild beside planning left the node silent for that long.  This process
-plans the engine's warm-up with each of the three functions
+plans the engine's warm-up with each of its compiled functions
 (:class:`~sepso_planner.engine.planner.EngineFunctions`) standing in for
-itself: at its first call it is compiled for exactly those inputs
-(:func:`~sepso_planner.engine.compiling.compile_ahead`), and afterwards the
-compiled version runs, so a second kind of call fails the build instead of
-passing unnoticed.  The saved functions load in the node in milliseconds
+itself: at its first call it is compiled for exactly those inputs into an
+AOTInductor package (:func:`~sepso_planner.engine.exported.export`), and
+afterwards the package runs, so a second kind of call fails the build
+instead of passing unnoticed.  The saved functions load in the node in milliseconds
 (:mod:`sepso_planner.engine.engine_store`).
 
 Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR PARENT_PID``,
@@ -34,8 +34,8 @@ from pathlib import Path
 
 import torch
 
-from .compiling import compile_ahead
 from .config import PlannerConfig
+from .exported import export
 from .hyperparams import HyperParams
 from .planner import EAGER, EngineFunctions, Planner, compiled_fields
 from .scene import Scene
@@ -54,25 +54,30 @@ class BuildRequest:
     threads: int  # inductor's CPU code depends on the thread count it will run with
 
 
-class CompiledOnFirstCall:
-    """One engine function: compiled ahead of time for the inputs of its first call, then run compiled."""
+class ExportedOnFirstCall:
+    """One engine function: compiled into the package ``path`` for the inputs of its first call, then run from it."""
 
-    def __init__(self, fn):
-        self.fn, self.compiled, self.seconds = fn, None, 0.0
+    def __init__(self, fn, path: Path):
+        self.fn, self.path, self.compiled, self.seconds = fn, path, None, 0.0
 
     def __call__(self, *args, **kwargs):
         if self.compiled is None:
             t0 = time.perf_counter()
-            self.compiled = compile_ahead(self.fn, args, kwargs)
+            self.compiled = export(self.fn, args, kwargs, self.path)
             self.seconds = time.perf_counter() - t0
         return self.compiled(*args, **kwargs)
 
 
+def package_path(folder: Path, name: str) -> Path:
+    """Where an entry's function ``name`` is saved (its signature beside it)."""
+    return folder / f"{name}.pt2"
+
+
 def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
-    """Compile the engine ``request`` describes into ``out_dir`` (one ``<name>.bin`` per function); seconds each."""
+    """Compile the engine ``request`` describes into ``out_dir`` (one package per function); seconds each."""
     torch.set_num_threads(request.threads)
     names = compiled_fields(request.config.torch_device())
-    recorders = EngineFunctions(*(CompiledOnFirstCall(fn) if name in names else fn
+    recorders = EngineFunctions(*(ExportedOnFirstCall(fn, package_path(out_dir, name)) if name in names else fn
                                   for name, fn in zip(EngineFunctions._fields, EAGER)))
     planner = Planner(request.config.with_changes(compile=False), request.hyper, functions=recorders)
     planner.warmup(request.scene)
@@ -81,7 +86,6 @@ def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
         recorder = getattr(recorders, name)
         if recorder.compiled is None:
             raise RuntimeError(f"the warm-up never called {name}: nothing to compile for it")
-        recorder.compiled.save_compiled_function(str(out_dir / f"{name}.bin"))
         seconds[name] = round(recorder.seconds, 3)
     return seconds
 

@@ -1,4 +1,8 @@
-"""The one way the planner compiles its tensor functions: static shapes, one graph, fused as far as it goes.
+"""How the package compiles its tensor functions: static shapes, one graph, fused as far as it goes.
+
+:func:`compile_static` is ``torch.compile`` (the evolver's batched episodes);
+the planner's engines are AOTInductor packages of the same functions with
+the same options (:mod:`sepso_planner.engine.exported`).
 
 The contact kernel's per-(segment, edge) terms are one long chain of cheap
 element-wise operations.  On CPU, inductor materialises an intermediate of
@@ -17,20 +21,10 @@ from __future__ import annotations
 import torch
 
 FUSION_OPTIONS = {"realize_opcount_threshold": 100, "realize_reads_threshold": 8}
+RECOMPILE_LIMIT = 64  # compiled variants per function a process may need (dynamo's default, 8, then runs eager)
 
 
 def compile_static(fn):
     """``fn`` compiled for fixed shapes as one graph (no silent fallback to eager), with ``FUSION_OPTIONS``."""
+    torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, RECOMPILE_LIMIT)
     return torch.compile(fn, dynamic=False, fullgraph=True, options=FUSION_OPTIONS)
-
-
-def compile_ahead(fn, args: tuple, kwargs: dict):
-    """``fn`` compiled as :func:`compile_static` would, now, for exactly these inputs; savable to a file.
-
-    The result checks its guards on every call and raises ``RuntimeError``
-    (:data:`GUARD_FAILED`) for inputs it was not compiled for.
-    """
-    return compile_static(fn).aot_compile((args, kwargs))
-
-
-GUARD_FAILED = "GuardManager check failed"  # how an ahead-of-time compiled function refuses other inputs

@@ -41,8 +41,8 @@ from pathlib import Path
 import torch
 
 from . import native_contact
-from .aot_build import BuildRequest, niced
-from .compiling import GUARD_FAILED, compile_static
+from .aot_build import BuildRequest, niced, package_path
+from . import exported
 from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
 from .planner import EAGER, EngineFunctions, compiled_fields
@@ -116,13 +116,13 @@ class Checked:
         try:
             return self.loaded(*args, **kwargs)
         except RuntimeError as exc:
-            if not str(exc).startswith(GUARD_FAILED):
+            if not str(exc).startswith(exported.REFUSED):
                 raise
             reason = str(exc)
         if self.fallback is None:
             warnings.warn(f"the prebuilt {self.name} refused its inputs, compiling it here: {reason[:300]}",
                           RuntimeWarning, stacklevel=2)
-            self.fallback = compile_static(self.original)
+            self.fallback = exported.ExportOnFirstCall(self.original)
         return self.fallback(*args, **kwargs)
 
 
@@ -163,8 +163,7 @@ class EngineStore:
             if name not in names:  # runs uncompiled (see compiled_fields)
                 loaded.append(original)
                 continue
-            with open(folder / f"{name}.bin", "rb") as fh:
-                loaded.append(Checked(torch.compiler.load_compiled_function(fh), original, name))
+            loaded.append(Checked(exported.load(package_path(folder, name)), original, name))
         _LOADED[folder] = EngineFunctions(*loaded)
         return _LOADED[folder]
 
@@ -196,7 +195,7 @@ class EngineStore:
     @staticmethod
     def _complete(folder: Path, names: tuple[str, ...]) -> bool:
         """Whether ``folder`` holds the compiled function of every one of ``names``."""
-        return all((folder / f"{name}.bin").is_file() for name in names)
+        return all(Path(f"{package_path(folder, name)}.sig").is_file() for name in names)
 
     def _run_builder(self, request: Path, out: Path) -> None:
         cmd = niced([sys.executable, "-m", "sepso_planner.engine.aot_build", str(request), str(out), str(os.getpid())])

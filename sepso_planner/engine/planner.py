@@ -29,7 +29,7 @@ import numpy as np
 import torch
 
 from . import native_contact, swarm
-from .compiling import compile_static
+from .exported import ExportOnFirstCall
 from .config import PlannerConfig
 from .geometry import contact_count, contact_count_lanes, points_in_collision, to_lanes
 from .grid_route import route, swept
@@ -41,7 +41,6 @@ from .status import PlanResult, PlanStatus, StopReason
 from .truncation import DeviceTruncation, unless
 
 
-RECOMPILE_LIMIT = 64  # compiled variants per function that a process of engines may need
 AT_READ_EVERY_CUDA = 8  # iterations between host reads of AT's flag on CUDA (the CPU reads every one)
 GOAL_JUMP_M = 0.5  # on a map, a goal that moved further than this since the last plan gets a fresh grid route
 
@@ -97,11 +96,12 @@ def compiled_fields(device: torch.device) -> tuple[str, ...]:
 
 def default_functions(config: PlannerConfig, iteration: Callable | None = None) -> EngineFunctions:
     """The functions a planner for ``config`` runs unless given others: compiled in this process when
-    ``config.compile`` (those of :func:`compiled_fields`); a custom ``iteration`` runs as given, beside the eager kernel."""
+    ``config.compile`` (those of :func:`compiled_fields`, into AOTInductor packages at their first call of each
+    signature: :mod:`.exported`); a custom ``iteration`` runs as given, beside the eager kernel."""
     if not config.compile:
         return EAGER._replace(step=iteration or tensor_iteration)
     compiled = compiled_fields(config.torch_device()) if iteration is None else ("polish",)
-    chosen = EngineFunctions(*(compile_static(fn) if name in compiled else fn
+    chosen = EngineFunctions(*(ExportOnFirstCall(fn) if name in compiled else fn
                                for name, fn in zip(EngineFunctions._fields, EAGER)))
     return chosen if iteration is None else chosen._replace(step=iteration)
 
@@ -132,10 +132,6 @@ class Planner:
         self.dtype = torch.float32
         self._generator = torch.Generator(device=self.device)
         self._generator.manual_seed(config.seed)
-        if config.compile:
-            # Each edge capacity, swarm size and prediction setting is a compiled variant of the same
-            # functions; past dynamo's default of 8 it would silently run them uncompiled.
-            torch._dynamo.config.recompile_limit = max(torch._dynamo.config.recompile_limit, RECOMPILE_LIMIT)
         self.functions = functions or default_functions(config, iteration)
         self._read_every = config.at_read_every or (AT_READ_EVERY_CUDA if self.device.type == "cuda" else 1)
         self._capacity = config.edge_capacity or 0

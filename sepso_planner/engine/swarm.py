@@ -70,8 +70,9 @@ def inertia(params: GroupParams, k: int | torch.Tensor, budget: int) -> torch.Te
 def init_state(x: torch.Tensor, v: torch.Tensor) -> SwarmState:
     """A swarm at positions ``x`` and velocities ``v`` ``(D, G, N)`` with no bests yet.
 
-    The bests are copies, not views of ``x``: aliased inputs would make a
-    compiled iteration specialise (and recompile) for the first call.
+    The bests are new tensors laid out as an iteration returns them, not
+    views: an aliased or strided input would make a compiled iteration
+    specialise (and compile again) for the first call.
     """
     d, g, n = x.shape
     inf = torch.full((g, n), float("inf"), dtype=x.dtype, device=x.device)
@@ -81,9 +82,9 @@ def init_state(x: torch.Tensor, v: torch.Tensor) -> SwarmState:
         pbest_x=x.clone(),
         pbest_f=inf,
         gbest_x=x[:, :, :1].clone(),
-        gbest_f=inf[:, 0],
+        gbest_f=inf[:, 0].clone(),
         tbest_x=x[:, :1, :1].clone(),
-        tbest_f=inf[0, 0],
+        tbest_f=inf[0, 0].clone(),
         tbest_index=torch.zeros((), dtype=torch.long, device=x.device),
     )
 

@@ -1,0 +1,157 @@
+"""Engine functions compiled by AOTInductor for fixed inputs, called with as little Python as a call can have.
+
+A ``torch.compile``'d step spends about 200 us of Python a call on this CPU
+(dynamo's guards and frame, AOTAutograd's wrappers, inductor's Python
+wrapper), against about 300 us of kernels: a paper-scene step took 0.61x
+the time as an AOTInductor package run directly (median of interleaved
+rounds, one thread).  :class:`Exported` is such a package for exactly one
+kind of input: the nesting of tuples and named tuples, the numbers in it,
+and each tensor's shape, strides, dtype and device (its *signature*), and
+torch's thread count, which inductor's CPU code is compiled for.  A call
+flattens its inputs, refuses another signature with :data:`REFUSED`, runs
+the package on the tensors and rebuilds the nested output.  The functions
+must be pure (they are: the planner's iteration, kernel and polish), as the
+package may neither see nor make aliases between inputs and outputs.
+
+:class:`ExportOnFirstCall` compiles one such package per signature as it meets
+them (the in-process engine); :func:`export` makes one for given inputs and
+saves it with its signature (the engine store's builder), and :func:`load`
+reads it back.
+"""
+
+from __future__ import annotations
+
+import pickle
+import tempfile
+from pathlib import Path
+from typing import Any, Callable
+
+import torch
+
+from .compiling import FUSION_OPTIONS
+
+REFUSED = "exported function refused its inputs"  # the start of the RuntimeError an Exported raises for other inputs
+TENSOR = "tensor"  # a tensor's place in a structure
+
+
+def flatten(obj: Any, tensors: list) -> Any:
+    """The structure of ``obj`` (tuples and named tuples of tensors, numbers, strings and None), appending its tensors.
+
+    A number stays in the structure with its type, so 1, 1.0 and True are
+    different signatures, as they are different programs once compiled.
+    """
+    if isinstance(obj, torch.Tensor):
+        tensors.append(obj)
+        return TENSOR
+    if isinstance(obj, tuple):
+        return type(obj), tuple(flatten(item, tensors) for item in obj)
+    if obj is None or isinstance(obj, (bool, int, float, str)):
+        return type(obj), obj
+    raise TypeError(f"cannot export an input or output of type {type(obj).__name__}")
+
+
+def unflatten(structure: Any, tensors) -> Any:
+    """The nested value of ``structure`` with its tensors taken in order from the iterator ``tensors``."""
+    if structure == TENSOR:
+        return next(tensors)
+    kind, content = structure
+    if issubclass(kind, tuple):
+        items = [unflatten(item, tensors) for item in content]
+        return kind(*items) if hasattr(kind, "_fields") else kind(items)
+    return content
+
+
+def tensor_meta(tensors) -> tuple:
+    """What a compiled package assumes of each tensor: shape, strides, dtype and device."""
+    return tuple([(t.shape, t.stride(), t.dtype, t.device) for t in tensors])
+
+
+def signature(args: tuple, kwargs: dict) -> tuple[tuple, list]:
+    """The signature of a call (see the module docstring) and its tensors in order."""
+    tensors: list = []
+    structure = flatten((args, tuple(sorted(kwargs.items()))), tensors)
+    return (structure, tensor_meta(tensors), torch.get_num_threads()), tensors
+
+
+class _Flat(torch.nn.Module):
+    """``fn`` as a module of the call's tensors alone, its other inputs fixed, returning its output's tensors."""
+
+    def __init__(self, fn: Callable, structure: Any):
+        super().__init__()
+        self.fn, self.structure = fn, structure
+
+    def forward(self, *tensors):
+        args, kwargs = unflatten(self.structure, iter(tensors))
+        out: list = []
+        flatten(self.fn(*args, **dict(kwargs)), out)
+        return tuple(out)
+
+
+def _noting(fn: Callable, notes: list) -> Callable:
+    """``fn`` that appends its output's structure to ``notes`` (export traces a copy of the module, so a
+    module attribute set while tracing is lost; a function is shared by the copy)."""
+    def noted(*args, **kwargs):
+        out = fn(*args, **kwargs)
+        notes.append(flatten(out, []))
+        return out
+    return noted
+
+
+class Exported:
+    """One AOTInductor package of a function and the signature it was compiled for (see the module docstring)."""
+
+    def __init__(self, runner, key: tuple, out_structure: Any):
+        self.runner, self.key, self.out_structure = runner, key, out_structure
+
+    def __call__(self, *args, **kwargs):
+        key, tensors = signature(args, kwargs)
+        if key != self.key:
+            raise RuntimeError(f"{REFUSED}: {_difference(key, self.key)}")
+        return self.run(tensors)
+
+    def run(self, tensors: list):
+        """The output for the tensors of a call whose signature is this package's (unchecked)."""
+        return unflatten(self.out_structure, iter(self.runner.run(tensors)))
+
+
+def export(fn: Callable, args: tuple, kwargs: dict, path: Path | str) -> Exported:
+    """``fn`` compiled for exactly these inputs into the package ``path`` (its signature beside it, ``.sig``); loaded."""
+    key, tensors = signature(args, kwargs)
+    notes: list = []
+    program = torch.export.export(_Flat(_noting(fn, notes), key[0]), tuple(tensors), strict=False)
+    torch._inductor.aoti_compile_and_package(program, package_path=str(path), inductor_configs=dict(FUSION_OPTIONS))
+    Path(f"{path}.sig").write_bytes(pickle.dumps((key, notes[-1])))
+    return load(path)
+
+
+def load(path: Path | str) -> Exported:
+    """The package :func:`export` saved at ``path``."""
+    key, out_structure = pickle.loads(Path(f"{path}.sig").read_bytes())
+    return Exported(torch._inductor.aoti_load_package(str(path)).loader, key, out_structure)
+
+
+class ExportOnFirstCall:
+    """``fn``, compiled into a package of its own for each signature it is called with, at its first such call.
+
+    The packages are written to a temporary folder and removed once loaded
+    (the loaded code stays in memory for the life of the process).
+    """
+
+    def __init__(self, fn: Callable):
+        self.fn = fn
+        self.variants: dict[tuple, Exported] = {}
+
+    def __call__(self, *args, **kwargs):
+        key, tensors = signature(args, kwargs)
+        variant = self.variants.get(key)
+        if variant is None:
+            with tempfile.TemporaryDirectory(prefix="sepso-export-") as tmp:
+                variant = export(self.fn, args, kwargs, Path(tmp) / "function.pt2")
+            self.variants[key] = variant
+        return variant.run(tensors)
+
+
+def _difference(got: tuple, expected: tuple) -> str:
+    """Which part of a signature differs, in words (a refusal's reason)."""
+    parts = ("the nesting or the numbers", "a tensor's shape, strides, dtype or device", "the thread count")
+    return "; ".join(f"{name} differ" for name, a, b in zip(parts, got, expected) if a != b)

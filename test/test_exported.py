@@ -1,0 +1,69 @@
+"""AOTInductor packages of engine functions: they compute what the function computes, for the inputs they were built for only."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import pytest
+import torch
+
+from sepso_planner.engine import exported
+from sepso_planner.engine.exported import REFUSED, ExportOnFirstCall, flatten, unflatten
+
+
+class Pair(NamedTuple):
+    a: torch.Tensor
+    b: torch.Tensor
+    note: float | None = None
+
+
+def blend(pair: Pair, scale: float, shift: torch.Tensor) -> tuple[Pair, torch.Tensor]:
+    """A pure function of nested inputs with a number in them, returning a named tuple and a tensor."""
+    mixed = pair.a * scale + pair.b.sum(dim=0) + shift
+    return Pair(mixed, mixed.amax(dim=1), None), (mixed * pair.b[0]).sum()
+
+
+def inputs(rows: int = 3):
+    g = torch.Generator().manual_seed(4)
+    return Pair(torch.rand(rows, 5, generator=g), torch.rand(2, 5, generator=g), 0.5), 1.5, torch.rand((), generator=g)
+
+
+def test_flatten_keeps_the_nesting_and_numbers_and_unflatten_rebuilds_it():
+    pair, scale, shift = inputs()
+    tensors: list = []
+    structure = flatten((pair, scale, shift, None), tensors)
+    assert len(tensors) == 3 and tensors[0] is pair.a and tensors[2] is shift
+    rebuilt = unflatten(structure, iter(tensors))
+    assert type(rebuilt[0]) is Pair and rebuilt[0].note == 0.5 and rebuilt[1] == 1.5 and rebuilt[3] is None
+    assert flatten((pair, 1.5), []) != flatten((pair, 1), [])  # a float and an int are different programs
+    with pytest.raises(TypeError, match="list"):
+        flatten([pair.a], [])
+
+
+def test_a_saved_package_computes_what_the_function_does_and_refuses_other_inputs(tmp_path):
+    args = inputs()
+    built = exported.export(blend, args, {}, tmp_path / "blend.pt2")
+    loaded = exported.load(tmp_path / "blend.pt2")
+    want = blend(*args)
+    for package in (built, loaded):
+        got = package(*args)
+        assert type(got[0]) is Pair and got[0].note is None
+        for g, w in zip((got[0].a, got[0].b, got[1]), (want[0].a, want[0].b, want[1])):
+            torch.testing.assert_close(g, w)
+    pair, scale, shift = args
+    for other, reason in (
+        ((Pair(torch.rand(4, 5), pair.b, 0.5), scale, shift), "shape"),  # another row count
+        ((Pair(torch.rand(5, 3).T, pair.b, 0.5), scale, shift), "shape"),  # the same shape, other strides
+        ((pair, 2.0, shift), "numbers"),  # a number is compiled in
+        ((pair._replace(note=None), scale, shift), "numbers"),
+    ):
+        with pytest.raises(RuntimeError, match=f"^{REFUSED}.*{reason}"):
+            loaded(*other)
+
+
+def test_export_on_first_call_builds_one_package_per_signature_and_reuses_it():
+    fn = ExportOnFirstCall(blend)
+    small, large = inputs(3), inputs(6)
+    for args in (small, large, small, large):
+        torch.testing.assert_close(fn(*args)[1], blend(*args)[1])
+    assert len(fn.variants) == 2
