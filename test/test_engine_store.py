@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.engine import engine_store, exported, hyperparams
+from sepso_planner.engine import disk_cache, engine_store, exported, hyperparams
 from sepso_planner.engine.config import PlannerConfig
 from sepso_planner.engine import native_contact
 from sepso_planner.engine.engine_store import EngineStore, EngineStoreError, StoreKey
@@ -121,13 +121,12 @@ def test_a_build_that_fails_says_why_and_stores_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == [] and not store.has(CONFIG, WARMUP)
 
 
-def test_past_the_entry_limit_the_least_recently_used_go(tmp_path, monkeypatch):
-    monkeypatch.setattr(engine_store, "MAX_ENTRIES", 3)
+def test_past_the_entry_limit_the_least_recently_used_go(tmp_path):
     for k in range(5):
         (tmp_path / f"entry{k}").mkdir()
         os.utime(tmp_path / f"entry{k}", (1000 + k, 1000 + k))
     os.utime(tmp_path / "entry0")  # loaded just now
-    EngineStore(tmp_path)._prune()
+    disk_cache.prune(tmp_path, 3)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["entry0", "entry3", "entry4"]
 
 

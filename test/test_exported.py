@@ -61,9 +61,13 @@ def test_a_saved_package_computes_what_the_function_does_and_refuses_other_input
             loaded(*other)
 
 
-def test_export_on_first_call_builds_one_package_per_signature_and_reuses_it():
-    fn = ExportOnFirstCall(blend)
+def test_export_on_first_call_builds_one_package_per_signature_and_the_next_process_loads_it(tmp_path, monkeypatch):
+    fn = ExportOnFirstCall(blend, tmp_path)
     small, large = inputs(3), inputs(6)
     for args in (small, large, small, large):
         torch.testing.assert_close(fn(*args)[1], blend(*args)[1])
-    assert len(fn.variants) == 2
+    assert len(fn.variants) == 2 and len(list(tmp_path.iterdir())) == 2  # and no half-written folder
+    monkeypatch.setattr(exported, "export", lambda *a: pytest.fail("a stored package was compiled again"))
+    again = ExportOnFirstCall(blend, tmp_path)  # as a later process would
+    torch.testing.assert_close(again(*large)[0].a, blend(*large)[0].a)
+    assert exported.package_name(blend, exported.signature(large, {})[0]) in {p.name for p in tmp_path.iterdir()}

@@ -4,11 +4,10 @@ A compile inside the planner node's process shares the GIL with the planning
 thread, and torch.compile holds it for stretches of up to a few hundred ms, so
 a rebuild beside planning left the node silent for that long.  This process
 plans the engine's warm-up with each of its compiled functions
-(:class:`~sepso_planner.engine.planner.EngineFunctions`) standing in for
-itself: at its first call it is compiled for exactly those inputs into an
-AOTInductor package (:func:`~sepso_planner.engine.exported.export`), and
-afterwards the package runs, so a second kind of call fails the build
-instead of passing unnoticed.  The saved functions load in the node in milliseconds
+(:class:`~sepso_planner.engine.planner.EngineFunctions`) compiled at its
+first call for exactly those inputs into an AOTInductor package
+(:mod:`~sepso_planner.engine.exported`); a second kind of call fails the
+build instead of passing unnoticed.  The saved functions load in the node in milliseconds
 (:mod:`sepso_planner.engine.engine_store`).
 
 Run as ``python -m sepso_planner.engine.aot_build REQUEST OUT_DIR PARENT_PID``,
@@ -35,7 +34,7 @@ from pathlib import Path
 import torch
 
 from .config import PlannerConfig
-from .exported import export
+from .exported import ExportOnFirstCall
 from .hyperparams import HyperParams
 from .planner import EAGER, EngineFunctions, Planner, compiled_fields
 from .scene import Scene
@@ -54,40 +53,32 @@ class BuildRequest:
     threads: int  # inductor's CPU code depends on the thread count it will run with
 
 
-class ExportedOnFirstCall:
-    """One engine function: compiled into the package ``path`` for the inputs of its first call, then run from it."""
-
-    def __init__(self, fn, path: Path):
-        self.fn, self.path, self.compiled, self.seconds = fn, path, None, 0.0
-
-    def __call__(self, *args, **kwargs):
-        if self.compiled is None:
-            t0 = time.perf_counter()
-            self.compiled = export(self.fn, args, kwargs, self.path)
-            self.seconds = time.perf_counter() - t0
-        return self.compiled(*args, **kwargs)
-
-
 def package_path(folder: Path, name: str) -> Path:
     """Where an entry's function ``name`` is saved (its signature beside it)."""
     return folder / f"{name}.pt2"
 
 
 def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
-    """Compile the engine ``request`` describes into ``out_dir`` (one package per function); seconds each."""
+    """Compile the engine ``request`` describes into ``out_dir`` (one package per function); seconds in all.
+
+    The packages come from, and go to, the in-process engines' package cache
+    (:class:`~sepso_planner.engine.exported.ExportOnFirstCall`): an engine
+    compiled in a process before, with this code, is copied, not compiled.
+    """
+    t0 = time.perf_counter()
     torch.set_num_threads(request.threads)
     names = compiled_fields(request.config.torch_device())
-    recorders = EngineFunctions(*(ExportedOnFirstCall(fn, package_path(out_dir, name)) if name in names else fn
+    recorders = EngineFunctions(*(ExportOnFirstCall(fn) if name in names else fn
                                   for name, fn in zip(EngineFunctions._fields, EAGER)))
     planner = Planner(request.config.with_changes(compile=False), request.hyper, functions=recorders)
     planner.warmup(request.scene)
-    seconds = {}
     for name in names:
-        recorder = getattr(recorders, name)
-        if recorder.compiled is None:
-            raise RuntimeError(f"the warm-up never called {name}: nothing to compile for it")
-        seconds[name] = round(recorder.seconds, 3)
-    return seconds
+        stored = getattr(recorders, name).stored
+        if len(stored) != 1:
+            raise RuntimeError(f"the warm-up called {name} with {len(stored)} kinds of input, not one")
+        for suffix in ("", ".sig"):
+            shutil.copyfile(f"{stored[0]}{suffix}", f"{package_path(out_dir, name)}{suffix}")
+    return {"all": round(time.perf_counter() - t0, 3)}
 
 
 def die_with_parent(parent: int) -> None:

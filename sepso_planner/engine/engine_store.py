@@ -4,7 +4,7 @@ A compiled engine (:class:`~sepso_planner.engine.planner.EngineFunctions`)
 depends only on a few of the planner's settings: the swarm and path sizes, the
 edge and map-cell capacities, the polish's shape, prediction on or off, the
 robot radius, the device and torch's thread count.  The store keys an entry by
-those, the torch and Python versions, a digest of this package's engine
+those, the torch and Python versions, the CPU (inductor's code is for its flags), a digest of this package's engine
 sources and whether the native contact kernel is in use (a step compiled
 with it calls it), so any change to what was compiled is a new entry; AT, PI, penalty
 and prediction numbers are tensors or host-side settings and share an entry.
@@ -19,20 +19,17 @@ it refuses (which a complete key never lets happen) are run by a compile in
 this process instead, with a warning, so a plan is never wrong, only slow.
 Entries are written to a temporary folder and renamed into place, so two
 processes building the same entry never see half of one; past
-:data:`MAX_ENTRIES` the least recently used are removed.
+:data:`MAX_ENTRIES` the least recently used are removed (:mod:`.disk_cache`).
 """
 
 from __future__ import annotations
 
-import functools
 import hashlib
 import json
 import os
 import pickle
-import shutil
 import subprocess
 import sys
-import tempfile
 import time
 import warnings
 from dataclasses import dataclass
@@ -40,9 +37,8 @@ from pathlib import Path
 
 import torch
 
-from . import native_contact
+from . import disk_cache, exported, native_contact
 from .aot_build import BuildRequest, niced, package_path
-from . import exported
 from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
 from .planner import EAGER, EngineFunctions, compiled_fields
@@ -50,8 +46,6 @@ from .scene import Scene
 
 MAX_ENTRIES = 32  # about 6 MB each (the polish is most of it)
 BUILD_TIMEOUT_S = 3600.0  # a cold build of the node's default engine takes about 3 min on a 2-core CPU
-ENGINE_SOURCES = Path(__file__).parent
-UNCOMPILED_SOURCES = {Path(__file__).name}  # the store's own code changes nothing it stores
 
 
 class EngineStoreError(RuntimeError):
@@ -60,8 +54,7 @@ class EngineStoreError(RuntimeError):
 
 def default_root() -> Path:
     """``$XDG_CACHE_HOME/sepso_planner/engines`` (``~/.cache`` without it)."""
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(cache) / "sepso_planner" / "engines"
+    return disk_cache.cache_root("engines")
 
 
 def compiled_config(config: PlannerConfig) -> PlannerConfig:
@@ -74,19 +67,6 @@ def compiled_config(config: PlannerConfig) -> PlannerConfig:
     return PlannerConfig(**kept, device=str(config.torch_device()), prediction_horizon_s=1.0 if config.predicts else 0.0)
 
 
-@functools.cache
-def sources_digest() -> str:
-    """sha256 of this package's engine sources: code that changes what is compiled makes new entries.
-
-    Read once per process, as the code in use is what was imported: a build
-    and the load after it then agree even if the files change between them.
-    """
-    digest = hashlib.sha256()
-    for path in sorted(p for p in ENGINE_SOURCES.glob("*.py") if p.name not in UNCOMPILED_SOURCES):
-        digest.update(path.name.encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()
-
-
 @dataclass(frozen=True)
 class StoreKey:
     """What an entry was compiled for; ``name`` is its folder."""
@@ -96,7 +76,7 @@ class StoreKey:
     @classmethod
     def of(cls, config: PlannerConfig, scene: Scene, threads: int) -> "StoreKey":
         fields = dict(compiled_config(config).as_dict(), robot_radius=scene.robot_radius, map=scene.grid is not None,
-                      threads=threads, torch=torch.__version__, python=sys.version, sources=sources_digest(),
+                      threads=threads, torch=torch.__version__, python=sys.version, sources=disk_cache.sources_digest(), machine=disk_cache.machine_signature(),
                       native_contact=native_contact.AVAILABLE)  # a step compiled with the kernel calls it
         return cls(tuple(sorted(fields.items())))
 
@@ -154,10 +134,7 @@ class EngineStore:
         names = compiled_fields(config.torch_device())
         if not self._complete(folder, names):
             return None
-        try:
-            os.utime(folder)  # recently used
-        except OSError:  # a store shared read-only: it is not pruned from here anyway
-            pass
+        disk_cache.touch(folder)
         loaded = []
         for name, original in zip(EngineFunctions._fields, EAGER):
             if name not in names:  # runs uncompiled (see compiled_fields)
@@ -171,19 +148,12 @@ class EngineStore:
         """Compile the entry for ``config`` and ``scene`` in a child process, store it, and load it."""
         threads = torch.get_num_threads()
         key = StoreKey.of(config, scene, threads)
-        self.root.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryDirectory(dir=self.root, prefix=".building-") as tmp:
-            request = Path(tmp) / "request.pkl"
-            out = Path(tmp) / "entry"
-            out.mkdir()
+        with disk_cache.writing(self.root, key.name) as out:
+            request = out.parent / "request.pkl"
             request.write_bytes(pickle.dumps(BuildRequest(compiled_config(config), hyper, scene, threads)))
             self._run_builder(request, out)
             (out / "key.json").write_text(json.dumps(dict(key.fields), indent=1))
-            try:
-                out.rename(self.root / key.name)
-            except OSError:  # another process stored it first: theirs is as good
-                pass
-        self._prune()
+        disk_cache.prune(self.root, MAX_ENTRIES)
         functions = self.load(config, scene)
         if functions is None:
             raise EngineStoreError(f"the entry {key.name} was built but cannot be found under {self.root}")
@@ -208,10 +178,3 @@ class EngineStore:
             tail = (done.stderr or done.stdout).strip().splitlines()[-3:]
             raise EngineStoreError(f"the engine builder exited with {done.returncode} after "
                                    f"{time.perf_counter() - t0:.1f} s: {' | '.join(tail)}")
-
-    def _prune(self) -> None:
-        """Remove the least recently used entries past :data:`MAX_ENTRIES`."""
-        entries = sorted((p for p in self.root.iterdir() if p.is_dir() and not p.name.startswith(".")),
-                         key=lambda p: p.stat().st_mtime, reverse=True)
-        for stale in entries[MAX_ENTRIES:]:
-            shutil.rmtree(stale, ignore_errors=True)

@@ -14,24 +14,28 @@ must be pure (they are: the planner's iteration, kernel and polish), as the
 package may neither see nor make aliases between inputs and outputs.
 
 :class:`ExportOnFirstCall` compiles one such package per signature as it meets
-them (the in-process engine); :func:`export` makes one for given inputs and
-saves it with its signature (the engine store's builder), and :func:`load`
-reads it back.
+them (the in-process engine) and keeps it on disk for the next process, as
+inductor's own cache does for ``torch.compile``; :func:`export` makes one for
+given inputs and saves it with its signature (the engine store's builder),
+and :func:`load` reads it back.
 """
 
 from __future__ import annotations
 
+import hashlib
 import pickle
-import tempfile
+import sys
 from pathlib import Path
 from typing import Any, Callable
 
 import torch
 
+from . import disk_cache, native_contact
 from .compiling import FUSION_OPTIONS
 
 REFUSED = "exported function refused its inputs"  # the start of the RuntimeError an Exported raises for other inputs
 TENSOR = "tensor"  # a tensor's place in a structure
+PACKAGES_KEPT = 64  # packages of in-process engines kept on disk, the least recently used going first
 
 
 def flatten(obj: Any, tensors: list) -> Any:
@@ -133,22 +137,47 @@ def load(path: Path | str) -> Exported:
 class ExportOnFirstCall:
     """``fn``, compiled into a package of its own for each signature it is called with, at its first such call.
 
-    The packages are written to a temporary folder and removed once loaded
-    (the loaded code stays in memory for the life of the process).
+    A package is kept under ``root`` (default ``$XDG_CACHE_HOME/sepso_planner/packages``), named by the
+    function, the signature and what else it was compiled with (:func:`package_name`), so a later process
+    with the same code loads it instead of compiling it again.
     """
 
-    def __init__(self, fn: Callable):
+    def __init__(self, fn: Callable, root: Path | str | None = None):
         self.fn = fn
+        self.root = Path(root) if root else disk_cache.cache_root("packages")
         self.variants: dict[tuple, Exported] = {}
+        self.stored: list[Path] = []  # each variant's package file, in the order they were met
 
     def __call__(self, *args, **kwargs):
         key, tensors = signature(args, kwargs)
         variant = self.variants.get(key)
         if variant is None:
-            with tempfile.TemporaryDirectory(prefix="sepso-export-") as tmp:
-                variant = export(self.fn, args, kwargs, Path(tmp) / "function.pt2")
-            self.variants[key] = variant
+            variant = self.variants[key] = self._package(key, args, kwargs)
         return variant.run(tensors)
+
+    def _package(self, key: tuple, args: tuple, kwargs: dict) -> Exported:
+        """The stored package for ``key``, else one compiled now and stored."""
+        name = package_name(self.fn, key)
+        stored = self.root / name / PACKAGE
+        self.stored.append(stored)
+        if Path(f"{stored}.sig").is_file():
+            disk_cache.touch(stored.parent)
+            return load(stored)
+        with disk_cache.writing(self.root, name) as folder:
+            made = export(self.fn, args, kwargs, folder / PACKAGE)
+        disk_cache.prune(self.root, PACKAGES_KEPT)
+        return made
+
+
+PACKAGE = "function.pt2"  # a stored package's file in its folder
+
+
+def package_name(fn: Callable, key: tuple) -> str:
+    """A package's folder name: a digest of the function, its signature, the engine sources, torch, Python, the
+    CPU, whether the native kernel is in use (a package compiled with it calls it) and the compile options."""
+    made_with = (fn.__module__, fn.__qualname__, key, disk_cache.sources_digest(), torch.__version__, sys.version,
+                 disk_cache.machine_signature(), native_contact.AVAILABLE, sorted(FUSION_OPTIONS.items()))
+    return hashlib.sha256(repr(made_with).encode()).hexdigest()[:24]
 
 
 def _difference(got: tuple, expected: tuple) -> str:

@@ -28,7 +28,6 @@ import ctypes
 import functools
 import hashlib
 import os
-import platform
 import shutil
 import subprocess
 import tempfile
@@ -37,27 +36,13 @@ from pathlib import Path
 
 import torch
 
+from . import disk_cache
+
 SOURCE = Path(__file__).parent / "native" / "contact_count.c"
 # No contraction of a product into an addition: the kernel must round as the tensor expression does.
 FLAGS = ("-O3", "-march=native", "-ffp-contract=off", "-fno-math-errno", "-pthread", "-shared", "-fPIC")
 MARGIN = 1e-4  # metres per metre of coordinate (plus one): what the boxes grow by beyond the reach
 ENV_SWITCH = "SEPSO_NATIVE_CONTACT"
-
-
-def _cache_dir() -> Path:
-    cache = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(cache) / "sepso_planner" / "native"
-
-
-def _cpu_signature() -> str:
-    """The machine and its CPU flags (``-march=native`` code runs only where those are)."""
-    flags = ""
-    try:
-        with open("/proc/cpuinfo", encoding="utf-8") as fh:
-            flags = next((line for line in fh if line.startswith(("flags", "Features"))), "")
-    except OSError:
-        pass
-    return platform.machine() + flags
 
 
 def _compile(compiler: str, target: Path) -> None:
@@ -79,8 +64,8 @@ def library() -> ctypes.CDLL | None:
     if compiler is None:
         warnings.warn("no C compiler: the contact count runs as the tensor expression", RuntimeWarning, stacklevel=2)
         return None
-    key = hashlib.sha256(SOURCE.read_bytes() + repr(FLAGS).encode() + _cpu_signature().encode()).hexdigest()[:20]
-    target = _cache_dir() / f"contact_count-{key}.so"
+    key = hashlib.sha256(SOURCE.read_bytes() + repr(FLAGS).encode() + disk_cache.machine_signature().encode()).hexdigest()[:20]
+    target = disk_cache.cache_root("native") / f"contact_count-{key}.so"
     try:
         if not target.is_file():
             _compile(compiler, target)
