@@ -47,7 +47,12 @@ def measure(args, out: Path) -> dict:
     domain = processes.unique_domain_id()
     os.environ.update(processes.node_environment(domain))
     overrides = {
-        "sim": {"scenario": args.scenario, "rate_hz": args.rate, "time_scale": args.time_scale, "lockstep": False},
+        # The sim holds its first frame until the planner subscribes (after its warm-up): start and goal, which
+        # this probe does not subscribe to, then have one subscriber each. Without the hold, frames published
+        # while DDS matched the planner's new subscriptions were never delivered and counted as skipped
+        # (48-53 of 1000 in two of three runs once the warm-up took 0.6 s).
+        "sim": {"scenario": args.scenario, "rate_hz": args.rate, "time_scale": args.time_scale, "lockstep": False,
+                "wait_for_subscribers": 1},
         "planner": {"device": args.device, "compile": not args.no_compile, "publish_markers": False},
     }
     params = processes.write_params_file(out / "params.yaml", overrides)
