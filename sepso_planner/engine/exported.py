@@ -35,6 +35,7 @@ from .compiling import FUSION_OPTIONS
 
 REFUSED = "exported function refused its inputs"  # the start of the RuntimeError an Exported raises for other inputs
 TENSOR = "tensor"  # a tensor's place in a structure
+PACKAGE = "function.pt2"  # a stored package's file in its folder
 PACKAGES_KEPT = 64  # packages of in-process engines kept on disk, the least recently used going first
 
 
@@ -167,9 +168,6 @@ class ExportOnFirstCall:
             made = export(self.fn, args, kwargs, folder / PACKAGE)
         disk_cache.prune(self.root, PACKAGES_KEPT)
         return made
-
-
-PACKAGE = "function.pt2"  # a stored package's file in its folder
 
 
 def package_name(fn: Callable, key: tuple) -> str:
