@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import pickle
 import sys
+import warnings
 from pathlib import Path
 from typing import Any, Callable
 
@@ -123,8 +124,10 @@ def export(fn: Callable, args: tuple, kwargs: dict, path: Path | str) -> Exporte
     """``fn`` compiled for exactly these inputs into the package ``path`` (its signature beside it, ``.sig``); loaded."""
     key, tensors = signature(args, kwargs)
     notes: list = []
-    program = torch.export.export(_Flat(_noting(fn, notes), key[0]), tuple(tensors), strict=False)
-    torch._inductor.aoti_compile_and_package(program, package_path=str(path), inductor_configs=dict(FUSION_OPTIONS))
+    with warnings.catch_warnings():  # torch's own use of its deprecated LeafSpec while exporting: not ours to act on
+        warnings.filterwarnings("ignore", message=".*LeafSpec.*", category=FutureWarning)
+        program = torch.export.export(_Flat(_noting(fn, notes), key[0]), tuple(tensors), strict=False)
+        torch._inductor.aoti_compile_and_package(program, package_path=str(path), inductor_configs=dict(FUSION_OPTIONS))
     Path(f"{path}.sig").write_bytes(pickle.dumps((key, notes[-1])))
     return load(path)
 
