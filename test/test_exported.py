@@ -71,3 +71,15 @@ def test_export_on_first_call_builds_one_package_per_signature_and_the_next_proc
     again = ExportOnFirstCall(blend, tmp_path)  # as a later process would
     torch.testing.assert_close(again(*large)[0].a, blend(*large)[0].a)
     assert exported.package_name(blend, exported.signature(large, {})[0]) in {p.name for p in tmp_path.iterdir()}
+
+
+def test_a_cache_that_cannot_be_written_still_gives_a_working_function(tmp_path):
+    """A read-only home (a robot's image, say) costs the disk copy, not the compile."""
+    blocked = tmp_path / "a_file"
+    blocked.write_text("not a folder")
+    fn = ExportOnFirstCall(blend, blocked / "packages")
+    args = inputs()
+    with pytest.warns(RuntimeWarning, match="cannot keep a compiled package"):
+        torch.testing.assert_close(fn(*args)[1], blend(*args)[1])
+    torch.testing.assert_close(fn(*args)[1], blend(*args)[1])  # the package stays loaded for this process
+    assert len(fn.variants) == 1 and fn.stored == []

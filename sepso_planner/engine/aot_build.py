@@ -73,11 +73,13 @@ def build(request: BuildRequest, out_dir: Path) -> dict[str, float]:
     planner = Planner(request.config.with_changes(compile=False), request.hyper, functions=recorders)
     planner.warmup(request.scene)
     for name in names:
-        stored = getattr(recorders, name).stored
-        if len(stored) != 1:
-            raise RuntimeError(f"the warm-up called {name} with {len(stored)} kinds of input, not one")
+        recorder = getattr(recorders, name)
+        if len(recorder.variants) != 1:
+            raise RuntimeError(f"the warm-up called {name} with {len(recorder.variants)} kinds of input, not one")
+        if not recorder.stored:
+            raise RuntimeError(f"the package of {name} could not be kept under {recorder.root}")
         for suffix in ("", ".sig"):
-            shutil.copyfile(f"{stored[0]}{suffix}", f"{package_path(out_dir, name)}{suffix}")
+            shutil.copyfile(f"{recorder.stored[0]}{suffix}", f"{package_path(out_dir, name)}{suffix}")
     return {"all": round(time.perf_counter() - t0, 3)}
 
 

@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import pickle
 import sys
+import tempfile
 import warnings
 from pathlib import Path
 from typing import Any, Callable
@@ -167,8 +168,15 @@ class ExportOnFirstCall:
         if Path(f"{stored}.sig").is_file():
             disk_cache.touch(stored.parent)
             return load(stored)
-        with disk_cache.writing(self.root, name) as folder:
-            made = export(self.fn, args, kwargs, folder / PACKAGE)
+        try:
+            with disk_cache.writing(self.root, name) as folder:
+                made = export(self.fn, args, kwargs, folder / PACKAGE)
+        except OSError as exc:  # a read-only or full cache: compile anyway, for this process only
+            warnings.warn(f"cannot keep a compiled package under {self.root} ({exc}); compiling it for this "
+                          "process only", RuntimeWarning, stacklevel=3)
+            self.stored.pop()
+            with tempfile.TemporaryDirectory(prefix="sepso-package-") as tmp:
+                return export(self.fn, args, kwargs, Path(tmp) / PACKAGE)
         disk_cache.prune(self.root, PACKAGES_KEPT)
         return made
 
