@@ -9,7 +9,7 @@ planner:
     particles: 170            # (compiled) N per group
     waypoints: 8              # (compiled) W free waypoints between start and goal
     device: auto              # (compiled) auto = CUDA when present, else CPU
-    compile: true             # (compiled) torch.compile at start-up (warm-up), then fast plans
+    compile: true             # (compiled) compile the engines (AOTInductor packages) at start-up, then fast plans
     prebuilt_engines: true    # rebuilds compile in a child process, stored for next time (loaded at start-up)
     engine_store_dir: ""      # empty: ~/.cache/sepso_planner/engines ($XDG_CACHE_HOME)
     edge_capacities: [32, 256, 1024]  # (compiled) at start-up, ready after the first; paper 32, crowded 256, large 1024 edges

@@ -2,7 +2,7 @@
 
 A compiled plan runs on tensors padded to a fixed edge capacity, and a new
 capacity, or a parameter that changes the compiled step (swarm sizes, device,
-polish rounds, robot radius, prediction on or off), means torch.compile again: tens of
+polish rounds, robot radius, prediction on or off), means compiling again: tens of
 seconds on a busy CPU.  None of that may happen inside a callback.  The pool
 keeps a ladder of engines, one per capacity, compiled at start-up, and builds
 new ones on a worker thread:

@@ -49,7 +49,7 @@ PARAMS = (
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
-    ParamSpec("compile", True, "torch.compile the iteration (warm-up at start, then fast)"),
+    ParamSpec("compile", True, "Compile the iteration and the polish into AOTInductor packages (warm-up at start, then fast)"),
     ParamSpec("prebuilt_engines", True, "Engines needed while planning are compiled in a child process and stored under engine_store_dir, and stored ones are loaded at start-up (false: compile in the node's process, which slows and silences its planning for up to a few hundred ms at a time)"),
     ParamSpec("engine_store_dir", "", "Where prebuilt engines are kept (empty: $XDG_CACHE_HOME/sepso_planner/engines, else ~/.cache/sepso_planner/engines)"),
     ParamSpec("edge_capacities", [32, 256, 1024], "Edge capacities compiled at start-up, smallest first (the node is ready once it is); others are built on a worker thread when a scene needs them"),
