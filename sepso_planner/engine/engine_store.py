@@ -37,7 +37,7 @@ from pathlib import Path
 
 import torch
 
-from . import disk_cache, exported, native_contact
+from . import disk_cache, exported
 from .aot_build import BuildRequest, niced, package_path
 from .config import COMPILED_FIELDS, PlannerConfig
 from .hyperparams import HyperParams
@@ -76,8 +76,7 @@ class StoreKey:
     @classmethod
     def of(cls, config: PlannerConfig, scene: Scene, threads: int) -> "StoreKey":
         fields = dict(compiled_config(config).as_dict(), robot_radius=scene.robot_radius, map=scene.grid is not None,
-                      threads=threads, torch=torch.__version__, python=sys.version, sources=disk_cache.sources_digest(), machine=disk_cache.machine_signature(),
-                      native_contact=native_contact.AVAILABLE)  # a step compiled with the kernel calls it
+                      threads=threads, **exported.toolchain())
         return cls(tuple(sorted(fields.items())))
 
     @property

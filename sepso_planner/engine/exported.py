@@ -164,28 +164,34 @@ class ExportOnFirstCall:
         """The stored package for ``key``, else one compiled now and stored."""
         name = package_name(self.fn, key)
         stored = self.root / name / PACKAGE
-        self.stored.append(stored)
         if Path(f"{stored}.sig").is_file():
             disk_cache.touch(stored.parent)
-            return load(stored)
-        try:
-            with disk_cache.writing(self.root, name) as folder:
-                made = export(self.fn, args, kwargs, folder / PACKAGE)
-        except OSError as exc:  # a read-only or full cache: compile anyway, for this process only
-            warnings.warn(f"cannot keep a compiled package under {self.root} ({exc}); compiling it for this "
-                          "process only", RuntimeWarning, stacklevel=3)
-            self.stored.pop()
-            with tempfile.TemporaryDirectory(prefix="sepso-package-") as tmp:
-                return export(self.fn, args, kwargs, Path(tmp) / PACKAGE)
-        disk_cache.prune(self.root, PACKAGES_KEPT)
+            made = load(stored)
+        else:
+            try:
+                with disk_cache.writing(self.root, name) as folder:
+                    made = export(self.fn, args, kwargs, folder / PACKAGE)
+            except OSError as exc:  # a read-only or full cache: compile anyway, for this process only
+                warnings.warn(f"cannot keep a compiled package under {self.root} ({exc}); compiling it for this "
+                              "process only", RuntimeWarning, stacklevel=3)
+                with tempfile.TemporaryDirectory(prefix="sepso-package-") as tmp:
+                    return export(self.fn, args, kwargs, Path(tmp) / PACKAGE)
+            disk_cache.prune(self.root, PACKAGES_KEPT)
+        self.stored.append(stored)
         return made
 
 
+def toolchain() -> dict:
+    """What compiled code depends on besides its own inputs: torch, Python, the engine sources (the fusion
+    options among them), the CPU and whether the native kernel is in use (code compiled with it calls it).
+    Part of every package's name and every engine store key."""
+    return dict(torch=torch.__version__, python=sys.version, sources=disk_cache.sources_digest(),
+                machine=disk_cache.machine_signature(), native_contact=native_contact.AVAILABLE)
+
+
 def package_name(fn: Callable, key: tuple) -> str:
-    """A package's folder name: a digest of the function, its signature, the engine sources, torch, Python, the
-    CPU, whether the native kernel is in use (a package compiled with it calls it) and the compile options."""
-    made_with = (fn.__module__, fn.__qualname__, key, disk_cache.sources_digest(), torch.__version__, sys.version,
-                 disk_cache.machine_signature(), native_contact.AVAILABLE, sorted(FUSION_OPTIONS.items()))
+    """A package's folder name: a digest of the function, its signature and the :func:`toolchain`."""
+    made_with = (fn.__module__, fn.__qualname__, key, sorted(toolchain().items()))
     return hashlib.sha256(repr(made_with).encode()).hexdigest()[:24]
 
 
