@@ -67,6 +67,33 @@ def test_counts_do_not_depend_on_the_thread_count(threads):
     assert torch.equal(shared, contact_count_expression(px, py, edges, 0.05))
 
 
+@pytest.mark.parametrize("predicted", [False, True])
+def test_a_path_counts_the_same_whichever_paths_share_its_call(predicted):
+    """The kernel packs the segments that meet an obstacle from any groups of eight; a count stays the path's own.
+
+    The same paths in another order, and a few of them alone (a call of one path), count as in the full call.
+    """
+    scene, start, goal = stepped_frames(scenario_io.load("crowded"), 3)[2]
+    tensors = scene.to_tensors(256, "cpu", moving_only=predicted)
+    px, py = swarm_paths(start, goal, 515, 10, 0.4, seed=11)
+    if predicted:
+        px, py, t = geometry._clip_to_horizon(px, py, 0.3, 4.0)  # the paths as the prediction cuts them
+        count = lambda x, y, tt: native_contact.predicted_contact_count(  # noqa: E731
+            x, y, tt, tensors.edges.c, tensors.edges.d, tensors.edges.reach, tensors.edges.valid, tensors.edge_v,
+            torch.tensor(0.05), torch.tensor(0.02), torch.tensor(4.0), CONTACT_TOLERANCE)
+    else:
+        t = torch.zeros_like(px)
+        count = lambda x, y, tt: native(x, y, tensors.edges, 0.05)  # noqa: E731
+    together = count(px, py, t)
+    assert len(together.unique()) > 2
+    order = torch.randperm(px.shape[1], generator=torch.Generator().manual_seed(3))
+    assert torch.equal(count(px[:, order].contiguous(), py[:, order].contiguous(), t[:, order].contiguous()),
+                       together[order])
+    for b in order[:24].tolist():
+        assert torch.equal(count(px[:, b:b + 1].contiguous(), py[:, b:b + 1].contiguous(), t[:, b:b + 1].contiguous()),
+                           together[b:b + 1])
+
+
 def test_a_forked_child_counts_on_threads_of_its_own():
     """The kernel keeps its threads between calls; a child forked from a process that used them has none."""
     code = (

@@ -16,8 +16,13 @@
    where its own box, grown by its largest reach and a margin, meets the box of at least one
    of the eight segments: a pair further apart can neither cross nor come within reach (each
    near test compares a squared distance that the margin keeps far from its bound).  A
-   polygon whose grown box meets none of them is skipped whole: its near tests all fail, and
-   each start point lies outside its box, where the winding terms of its edges cancel.
+   segment whose box misses a polygon's grown box counts nothing against it: its near tests
+   all fail, and its start point lies outside the box, where the winding terms of the edges
+   cancel.  So each segment of a group is first tested against every polygon's box, and the
+   segments that meet a polygon, from any groups, are packed eight at a time for its row
+   tests (where few of a group's lanes meet, as in a crowd of small obstacles), or the group
+   is tested as it is where most do.  The counts are sums of small integers, exact in any
+   order, so they do not depend on which paths share a register or a thread.
    Elsewhere the winding term of a segment's start point is exactly 0 wherever that point's
    y lies outside the row's y range, as its two comparisons on y are then false.  Padding
    rows (valid == 0) add nothing in the expression and are left out. */
@@ -164,42 +169,107 @@ static int make_loops(const Row *rows, int n, Loop *loops) {
 
 static inline vf load(const float *p) { vf v; memcpy(&v, p, sizeof v); return v; }
 
-/* One group of eight paths; x, y (and m->t) point at lane b0 of row 0, and rows are `stride` floats apart. */
-static vf count_group(const float *x, const float *y, int64_t stride, int64_t P, const Row *rows,
-                      const Loop *loops, int n_loops, const Motion *m) {
-    vf count = splat(0.0f), zero = splat(0.0f), t_a;
-    vf ax = load(x), ay = load(y), ta = m->t ? load(m->t) : zero, bx, by, tb;
+/* A group with at least this many lanes meeting a polygon is tested as it is, not packed (measured on the
+   paper and crowded scenes: 4 is the fastest of 2-6 on both). */
+#define DIRECT_LANES 4
+
+/* Up to eight (path, segment) pairs that meet one loop, gathered across lane groups so that the row tests run
+   on full registers: of a group of eight consecutive paths, few lanes come near a given obstacle (on the
+   crowded scene about two in eight meet a loop's box, on the paper's about three).  Each pair is kept in
+   its obstacle's frame, with its clearance, whether it counts (soon) and its path. */
+typedef struct {
+    float ax[LANES], ay[LANES], bx[LANES], by[LANES], cl[LANES], soon[LANES];
+    int64_t path[LANES];
+    int n;
+} Pack;
+
+/* Add lane i of a segment (a -> b, clearance, soon) of path `path` to the pack. */
+static inline void pack_lane(Pack *k, int i, vf ax, vf ay, vf bx, vf by, vf cl, vf soon, int64_t path) {
+    int j = k->n++;
+    k->ax[j] = ax[i]; k->ay[j] = ay[i]; k->bx[j] = bx[i]; k->by[j] = by[i];
+    k->cl[j] = cl[i]; k->soon[j] = soon[i]; k->path[j] = path;
+}
+
+/* The row tests of segments a -> b of eight lanes (points where last_point) against the `count` rows from
+   `first`, at clearance cl: each lane's contact count with that loop. */
+static vf count_rows(vf ax, vf ay, vf bx, vf by, vf cl, const Row *first, int count, int last_point) {
+    vf x0 = vmin(ax, bx), x1 = vmax(ax, bx), y0 = vmin(ay, by), y1 = vmax(ay, by), t_a; /* lane boxes */
+    vf ux = bx - ax, uy = by - ay, uu = ux * ux + uy * uy, term = splat(0.0f);
+    for (const Row *r = first; r < first + count; r++) {
+        int full = any(boxes_meet(r, x0, x1, y0, y1));
+        if (!full && !any(in_y_range(r, ay))) continue;
+        vf reach2 = reach2_at(r, cl);
+        term += near_point(r, ax, ay, reach2, &t_a, full);
+        if (full && !last_point) term += near_segment(r, ax, ay, ux, uy, uu, reach2, t_a);
+    }
+    return term;
+}
+
+/* The pack's row tests, added to each pair's path in out; then the pack is empty.  Lanes past its pairs are
+   copies of its first pair, counted but not added. */
+static void count_pack(Pack *k, const Row *first, int count, int last_point, float *out) {
+    for (int j = k->n; j < LANES; j++) {
+        k->ax[j] = k->ax[0]; k->ay[j] = k->ay[0]; k->bx[j] = k->bx[0]; k->by[j] = k->by[0]; k->cl[j] = k->cl[0];
+    }
+    vf term = count_rows(load(k->ax), load(k->ay), load(k->bx), load(k->by), load(k->cl), first, count, last_point);
+    for (int j = 0; j < k->n; j++) out[k->path[j]] += term[j] * k->soon[j];
+    k->n = 0;
+}
+
+/* Add the counts of lane groups first, first + step, ... below `end` (eight paths each) to out, with one pack
+   per loop in `packs`.  x, y (and m->t) point at path 0 of point 0, points are `stride` floats apart.  Each
+   segment of each group is tested against every loop's grown box (for an open chain's row: its box or its y
+   range); the lanes that meet are packed, or where most of the group meets, the group is tested as it is.
+   The others count nothing (see the top of the file). */
+static void count_groups_packed(const float *x, const float *y, int64_t stride, int64_t P, int64_t first,
+                                int64_t step, int64_t end, const Row *rows, const Loop *loops, int n_loops,
+                                const Motion *m, Pack *packs, float *out) {
+    for (int l = 0; l < n_loops; l++) packs[l].n = 0;
     for (int64_t s = 0; s < P; s++) {
         int last_point = s + 1 == P; /* the path's last point is tested on its own, as a point */
-        if (last_point) { bx = ax; by = ay; tb = ta; }
-        else { bx = load(x + (s + 1) * stride); by = load(y + (s + 1) * stride); tb = m->t ? load(m->t + (s + 1) * stride) : zero; }
-        /* The clearance of a segment is its later end's; a segment that starts past the horizon counts nothing. */
-        vf cl = m->t ? splat(m->radius) + splat(m->spread) * tb : splat(m->radius);
-        vf soon = m->t && !last_point ? as_unit(ta < splat(m->horizon)) : splat(1.0f);
-        vf term = zero;
-        for (int l = 0; l < n_loops; l++) {
-            const Loop *loop = &loops[l];
-            const Row *first = rows + loop->first;
-            vf qax = ax, qay = ay, qbx = bx, qby = by; /* the segment in this obstacle's frame */
+        if (last_point) /* the segments' packs first: a pack holds segments or points, not both */
+            for (int l = 0; l < n_loops; l++) if (packs[l].n) count_pack(&packs[l], rows + loops[l].first, loops[l].count, 0, out);
+        int64_t a = s * stride, b = last_point ? a : a + stride;
+        for (int64_t g = first; g < end; g += step) {
+            int64_t b0 = g * LANES;
+            vf ax = load(x + a + b0), ay = load(y + a + b0), bx = load(x + b + b0), by = load(y + b + b0);
+            /* The clearance of a segment is its later end's; a segment that starts past the horizon counts nothing. */
+            vf cl = splat(m->radius), soon = splat(1.0f), ta = splat(0.0f), tb = ta;
             if (m->t) {
-                qax = ax - splat(first->vx) * ta; qay = ay - splat(first->vy) * ta;
-                qbx = bx - splat(first->vx) * tb; qby = by - splat(first->vy) * tb;
+                ta = load(m->t + a + b0); tb = load(m->t + b + b0);
+                cl = splat(m->radius) + splat(m->spread) * tb;
+                if (!last_point) soon = as_unit(ta < splat(m->horizon));
             }
+            vf qax = ax, qay = ay, qbx = bx, qby = by;
             vf x0 = vmin(qax, qbx), x1 = vmax(qax, qbx), y0 = vmin(qay, qby), y1 = vmax(qay, qby); /* lane boxes */
-            if (loop->closed && !any(boxes_meet(loop, x0, x1, y0, y1))) continue;
-            vf ux = qbx - qax, uy = qby - qay, uu = ux * ux + uy * uy;
-            for (const Row *r = first; r < first + loop->count; r++) {
-                int full = any(boxes_meet(r, x0, x1, y0, y1));
-                if (!full && !any(in_y_range(r, qay))) continue;
-                vf reach2 = reach2_at(r, cl);
-                term += near_point(r, qax, qay, reach2, &t_a, full);
-                if (full && !last_point) term += near_segment(r, qax, qay, ux, uy, uu, reach2, t_a);
+            for (int l = 0; l < n_loops; l++) {
+                const Loop *loop = &loops[l];
+                const Row *row = rows + loop->first;
+                if (m->t) { /* the segment in this obstacle's frame */
+                    qax = ax - splat(row->vx) * ta; qay = ay - splat(row->vy) * ta;
+                    qbx = bx - splat(row->vx) * tb; qby = by - splat(row->vy) * tb;
+                    x0 = vmin(qax, qbx); x1 = vmax(qax, qbx); y0 = vmin(qay, qby); y1 = vmax(qay, qby);
+                }
+                vi meets = loop->closed ? boxes_meet(loop, x0, x1, y0, y1)
+                                        : boxes_meet(row, x0, x1, y0, y1) | in_y_range(row, qay);
+                if (!any(meets)) continue;
+                int n = 0;
+                for (int i = 0; i < LANES; i++) n += meets[i] != 0;
+                if (n >= DIRECT_LANES) { /* lanes that do not meet count nothing: test the group as it is */
+                    vf sum = load(out + b0) + count_rows(qax, qay, qbx, qby, cl, row, loop->count, last_point) * soon;
+                    memcpy(out + b0, &sum, sizeof sum);
+                    continue;
+                }
+                Pack *k = &packs[l];
+                for (int i = 0; i < LANES; i++) {
+                    if (!meets[i]) continue;
+                    pack_lane(k, i, qax, qay, qbx, qby, cl, soon, b0 + i);
+                    if (k->n == LANES) count_pack(k, row, loop->count, last_point, out);
+                }
             }
         }
-        count += term * soon;
-        ax = bx; ay = by; ta = tb;
     }
-    return count;
+    for (int l = 0; l < n_loops; l++) if (packs[l].n) count_pack(&packs[l], rows + loops[l].first, loops[l].count, 1, out);
 }
 
 /* What one thread of a call counts: lane groups first, first + step, ... below `full` (eight paths each). */
@@ -210,18 +280,15 @@ typedef struct {
     const Loop *loops;
     int n_loops;
     const Motion *m;
+    Pack *packs; /* n_loops for each thread of the call, this share's first */
     float *out;
 } Share;
 
 static void *count_share(void *arg) {
     const Share *w = arg;
-    for (int64_t g = w->first; g * LANES < w->full; g += w->step) {
-        int64_t b0 = g * LANES;
-        Motion at = *w->m;
-        if (w->m->t) at.t = w->m->t + b0;
-        vf count = count_group(w->px + b0, w->py + b0, w->B, w->P, w->rows, w->loops, w->n_loops, &at);
-        memcpy(w->out + b0, &count, sizeof count);
-    }
+    for (int64_t g = w->first; g * LANES < w->full; g += w->step) memset(w->out + g * LANES, 0, sizeof(vf));
+    count_groups_packed(w->px, w->py, w->B, w->P, w->first, w->step, w->full / LANES, w->rows, w->loops, w->n_loops,
+                        w->m, w->packs, w->out);
     return NULL;
 }
 
@@ -299,7 +366,12 @@ static void count_groups(const Share *all, int threads) {
     if (n < 2 || pthread_mutex_trylock(&pool.use) != 0) { count_share((void *)all); return; }
     n = 1 + grow_pool(n - 1);
     Share shares[MAX_THREADS];
-    for (int i = 0; i < n; i++) { shares[i] = *all; shares[i].first = i; shares[i].step = n; }
+    for (int i = 0; i < n; i++) {
+        shares[i] = *all;
+        shares[i].first = i;
+        shares[i].step = n;
+        shares[i].packs = all->packs + i * all->n_loops;
+    }
     pthread_mutex_lock(&pool.lock);
     pool.shares = shares;
     pool.n_shares = n;
@@ -324,10 +396,15 @@ static int count_all(const float *px, const float *py, int64_t P, int64_t B, con
     Row *rows = malloc(sizeof(Row) * (E > 0 ? E : 1));
     Loop *loops = malloc(sizeof(Loop) * (E > 0 ? E : 1));
     float *tail = malloc(sizeof(float) * 3 * LANES * P);
-    if (rows == NULL || loops == NULL || tail == NULL) { free(rows); free(loops); free(tail); return -1; }
+    int most = threads < 1 ? 1 : threads > MAX_THREADS ? MAX_THREADS : threads;
+    Pack *packs = malloc(sizeof(Pack) * (E > 0 ? E : 1) * most);
+    if (rows == NULL || loops == NULL || tail == NULL || packs == NULL) {
+        free(rows); free(loops); free(tail); free(packs);
+        return -1;
+    }
     int n_loops = make_loops(rows, make_rows(c, d, reach, valid, v, E, largest, tolerance, margin, rows), loops);
     int64_t full = B - B % LANES;
-    Share all = {px, py, P, B, full, 0, 1, rows, loops, n_loops, m, out};
+    Share all = {px, py, P, B, full, 0, 1, rows, loops, n_loops, m, packs, out};
     count_groups(&all, threads);
     if (full < B) { /* the last lanes, padded with copies of the last path */
         int64_t left = B - full;
@@ -340,12 +417,14 @@ static int count_all(const float *px, const float *py, int64_t P, int64_t B, con
             }
         Motion at = *m;
         if (m->t) at.t = tail + 2 * P * LANES;
-        vf count = count_group(tail, tail + P * LANES, LANES, P, rows, loops, n_loops, &at);
-        memcpy(out + full, &count, sizeof(float) * left);
+        float count[LANES] = {0};
+        count_groups_packed(tail, tail + P * LANES, LANES, P, 0, 1, 1, rows, loops, n_loops, &at, packs, count);
+        memcpy(out + full, count, sizeof(float) * left);
     }
     free(rows);
     free(loops);
     free(tail);
+    free(packs);
     return 0;
 }
 
