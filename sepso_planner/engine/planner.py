@@ -38,7 +38,7 @@ from .path_problem import PathTensors, Prediction, evaluate, predicted_contacts,
 from .scene import Scene, edge_capacity_for
 from .refine import polish
 from .status import PlanResult, PlanStatus, StopReason
-from .truncation import DeviceTruncation, unless
+from .truncation import DeviceTruncation, population_std, unless
 
 
 AT_READ_EVERY_CUDA = 8  # iterations between host reads of AT's flag on CUDA (the CPU reads every one)
@@ -459,7 +459,7 @@ class Planner:
                 state, best = stepped
                 tbest_f, free_f = torch.stack([state.tbest_f, best.f]).tolist()
                 history.append(tbest_f)
-                if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and np.std(history) < cfg.delta:
+                if cfg.use_at and k + 1 >= cfg.min_iterations and free_f <= tbest_f and population_std(history) < cfg.delta:
                     return state, best, k + 1, StopReason.AUTO_TRUNCATION
             else:  # past the stop, the iterations run on but are not kept
                 state, best = unless(device_at.stopped, state, stepped[0]), unless(device_at.stopped, best, stepped[1])

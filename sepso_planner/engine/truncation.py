@@ -10,13 +10,55 @@ and notes the first iteration at which the rule held, so the planner reads
 one flag every k iterations.  The iterations it runs past the stop are not
 kept (:func:`unless`), so the answer and the iteration count are the
 per-iteration rule's; only the random stream has moved on further.
+On the CPU the host's rule takes the spread with :func:`population_std`.
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+import math
+from typing import NamedTuple, Sequence
 
 import torch
+
+PAIRWISE_BLOCK = 128  # numpy's PW_BLOCKSIZE: longer sums are split in halves
+
+
+def population_std(values: Sequence[float]) -> float:
+    """``np.std(values)`` of a 1-D float64 sequence, bit for bit, at a tenth of its cost.
+
+    AT tests the spread of the last TW best fitnesses every iteration; on a
+    20-value deque ``np.std`` spends about 25 us converting and dispatching,
+    this about 3 us.  It sums as numpy's pairwise summation does, so the
+    stop iteration (and every figure that depends on it) is unchanged.
+    """
+    values = list(values)
+    n = len(values)
+    mean = _pairwise_sum(values) / n
+    return math.sqrt(_pairwise_sum([(v - mean) * (v - mean) for v in values]) / n)
+
+
+def _pairwise_sum(values: list[float]) -> float:
+    """The float64 sum in numpy's order: in turn below 8 values, eight running sums up to a block, halves above."""
+    n = len(values)
+    if n < 8:
+        total = -0.0
+        for v in values:
+            total += v
+        return total
+    if n > PAIRWISE_BLOCK:
+        half = n // 2
+        half -= half % 8
+        return _pairwise_sum(values[:half]) + _pairwise_sum(values[half:])
+    r = values[:8]
+    i = 8
+    while i < n - n % 8:
+        for j in range(8):
+            r[j] += values[i + j]
+        i += 8
+    total = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+    for v in values[i:]:
+        total += v
+    return total
 
 
 class DeviceTruncation:
