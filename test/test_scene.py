@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from sepso_planner.engine.scene import MAX_VERTICES, Bounds, Obstacle, Scene, scene_from_dicts
+from sepso_planner.engine.scene import MAX_VERTICES, Bounds, Disc, Obstacle, Scene, scene_from_dicts
 
 BOUNDS = Bounds(0.0, 0.0, 10.0, 10.0)
 SQUARE = ((1.0, 1.0), (2.0, 1.0), (2.0, 2.0), (1.0, 2.0))
@@ -89,6 +89,23 @@ def test_clockwise_input_is_stored_counter_clockwise():
     as_set = lambda t: {(tuple(c), tuple(d)) for c, d in zip(t.edges.c.tolist(), t.edges.d.tolist())}  # noqa: E731
     assert as_set(cw) == as_set(ccw)
 
+
+
+def test_rows_walk_each_polygon_counter_clockwise_with_its_velocity_then_the_discs():
+    """Polygons of several sizes, clockwise and not, moving and static, then discs; and the moving ones alone."""
+    cw_square = SQUARE[::-1]  # walked backwards from its last vertex: the counter-clockwise square
+    scene = Scene((Obstacle("tri", TRIANGLE, velocity=(0.5, 0.0)), Obstacle("box", cw_square),
+                   Obstacle("box2", cw_square, velocity=(0.0, -1.0))), BOUNDS,
+                  discs=(Disc("person", (8.0, 8.0), 0.3, (0.1, 0.2)), Disc("post", (2.0, 8.0), 0.2)))
+    starts, ends, velocities, reach = scene.edges()
+    ccw = list(cw_square[::-1])
+    expected = [(TRIANGLE[i], TRIANGLE[(i + 1) % 3]) for i in range(3)] + [(ccw[i], ccw[(i + 1) % 4]) for i in range(4)] * 2
+    assert [(tuple(s), tuple(e)) for s, e in zip(starts[:11], ends[:11])] == expected
+    assert starts[11:].tolist() == ends[11:].tolist() == [[8.0, 8.0], [2.0, 8.0]]
+    assert velocities.tolist() == [[0.5, 0.0]] * 3 + [[0.0, 0.0]] * 4 + [[0.0, -1.0]] * 4 + [[0.1, 0.2], [0.0, 0.0]]
+    assert reach.tolist() == [0.0] * 11 + [0.3, 0.2]
+    starts, ends, velocities, reach = scene.edges(moving_only=True)
+    assert len(starts) == 3 + 4 + 1 and velocities[-1].tolist() == [0.1, 0.2] and reach.tolist() == [0.0] * 7 + [0.3]
 
 def test_to_tensors_refuses_more_edges_than_the_capacity():
     scene = Scene((Obstacle("box", SQUARE), Obstacle("tri", TRIANGLE)), BOUNDS)

@@ -310,23 +310,26 @@ class Scene:
         then one zero-length row per disc at its centre, reach its radius.
         ``moving_only`` keeps the obstacles with a non-zero velocity.
         """
-        starts, ends, velocities = [], [], []
-        for obs in self.obstacles:
-            if moving_only and obs.velocity == (0.0, 0.0):
-                continue
-            poly = np.asarray(obs.polygon, dtype=np.float64)
-            if signed_area(obs.polygon) < 0:
-                poly = poly[::-1]
-            starts.append(poly)
-            ends.append(np.concatenate([poly[1:], poly[:1]]))
-            velocities.append(np.broadcast_to(obs.velocity, poly.shape))
+        kept = [o for o in self.obstacles if not (moving_only and o.velocity == (0.0, 0.0))]
+        sizes = np.array([len(o.polygon) for o in kept], dtype=np.int64)  # (O,)
+        vertices = np.array([xy for o in kept for xy in o.polygon], dtype=np.float64).reshape(-1, 2)  # (V, 2)
+        # Each polygon's rows as index arithmetic on the flat vertices (one numpy pass, not one per polygon):
+        # vertex i of a polygon of n at offset o starts a row ending at vertex i + 1 (mod n); a clockwise
+        # polygon is walked backwards, vertex n - 1 - i first.
+        offset = np.repeat(np.cumsum(sizes) - sizes, sizes)  # (V,)
+        n = np.repeat(sizes, sizes)  # (V,)
+        i = np.arange(len(vertices)) - offset
+        following = (i + 1) % n
+        clockwise = np.repeat([signed_area(o.polygon) < 0 for o in kept], sizes).astype(bool)  # (V,)
+        first = np.where(clockwise, n - 1 - i, i)
+        last = np.where(clockwise, n - 1 - following, following)
+        velocities = np.repeat(np.array([o.velocity for o in kept], dtype=np.float64).reshape(-1, 2), sizes, axis=0)
         discs = [d for d in self.discs if not (moving_only and d.velocity == (0.0, 0.0))]
         centres = np.array([d.center for d in discs], dtype=np.float64).reshape(-1, 2)  # (K, 2)
-        reach = np.concatenate([np.zeros(sum(len(s) for s in starts)), [d.radius for d in discs]])  # (E,)
-        starts.append(centres)
-        ends.append(centres)
-        velocities.append(np.array([d.velocity for d in discs], dtype=np.float64).reshape(-1, 2))
-        return np.concatenate(starts), np.concatenate(ends), np.concatenate(velocities), reach
+        reach = np.concatenate([np.zeros(len(vertices)), [d.radius for d in discs]])  # (E,)
+        disc_v = np.array([d.velocity for d in discs], dtype=np.float64).reshape(-1, 2)
+        return (np.concatenate([vertices[offset + first], centres]), np.concatenate([vertices[offset + last], centres]),
+                np.concatenate([velocities, disc_v]), reach)
 
     def to_tensors(
         self, capacity: int, device: torch.device | str, dtype=torch.float32, moving_only: bool = False,
