@@ -281,6 +281,7 @@ def summarise(world: str, mode: str, planner: str, episodes: list[Episode], seed
         "p99_plan_ms": float(np.percentile([m for e in episodes for m in e.plan_ms], 99)),
         "frames_without_plan": sum(e.frames_without_plan for e in episodes),
         "arrived_seeds": [seed for seed, e in zip(seeds, episodes) if e.arrived],
+        "arrival_times_s": {str(seed): e.time_s for seed, e in zip(seeds, episodes) if e.arrived},  # to join runs
         "collided_seeds": [seed for seed, e in zip(seeds, episodes) if e.collided],
         "timed_out_seeds": [seed for seed, e in zip(seeds, episodes) if not e.arrived and not e.collided],
     }

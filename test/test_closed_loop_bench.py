@@ -98,6 +98,7 @@ def test_a_short_episode_reports_its_figures():
     row = closed_loop.summarise("random", "random", "sepso", [episode], [1])
     assert {"world", "mode", "planner", "seeds", "arrival_rate", "collisions", "mean_time_to_goal_s",
             "mean_plan_ms"} <= set(row)
+    assert row["arrival_times_s"] == ({"1": episode.time_s} if episode.arrived else {})
 
 
 def test_a_slow_planner_pays_for_its_slowness():
