@@ -73,10 +73,31 @@ def make_planner(variant: Variant, base: PlannerConfig) -> Planner:
     return Planner(cfg, hp, iteration=per_particle_iteration if variant.per_particle else None)
 
 
-def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
-    """Plan every frame with a fresh planner and summarise."""
+def run_variant(variant: Variant, base: PlannerConfig, frames, passes: int = 1) -> dict:
+    """Plan every frame ``passes`` times with one warmed planner, reseeded before each pass, and summarise.
+
+    Every pass plans the same paths (the stream is reseeded and no time
+    limit is on), so passes differ only in time: the row is the median
+    pass's by plans/s, with each pass's plans/s beside it (a VM whose speed
+    drifts within minutes still gives one figure).
+    """
     planner = make_planner(variant, base)
     planner.warmup(frames[0][0])
+    rows = []
+    for _ in range(passes):
+        planner.reset(base.seed)
+        rows.append(plan_frames(planner, frames))
+    if any(r["lengths"] != rows[0]["lengths"] for r in rows):
+        raise RuntimeError(f"{variant.name}: the passes planned different paths")
+    rates = [r["plans_per_s"] for r in rows]
+    median = sorted(rows, key=lambda r: r["plans_per_s"])[(passes - 1) // 2]
+    row = dict(median, variant=variant.name, plans_per_s_by_pass=rates)
+    del row["lengths"]
+    return row
+
+
+def plan_frames(planner: Planner, frames) -> dict:
+    """One pass over ``frames``: lengths, times, iterations, stages and the independent collision check."""
     lengths, times, iters, free, free_shapely, stages, picks, free_flags = [], [], [], 0, 0, [], [], []
     for scene, start, goal in frames:
         result = planner.plan(scene, start, goal)
@@ -92,7 +113,7 @@ def run_variant(variant: Variant, base: PlannerConfig, frames) -> dict:
     total = float(np.sum(times))
     free_lengths = [length for length, ok in zip(lengths, free_flags) if ok]
     return {
-        "variant": variant.name,
+        "lengths": lengths,
         "frames": len(frames),
         "mean_length_m": float(np.mean(free_lengths)) if free_lengths else float("nan"),  # collision-free paths only
         "frames_colliding": len(frames) - int(free),
@@ -153,6 +174,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--scenario", default="paper", help="scenario name or YAML path (default paper)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--profile", action="store_true", help="also print the mean ms of each stage of a plan")
+    p.add_argument("--passes", type=int, default=1,
+                   help="plan the frames this many times per variant (the same paths each pass); ms/frame and "
+                        "plans/s are the median pass's, and each pass's plans/s is printed (default 1)")
     p.add_argument("--at-read-every", type=int, default=0,
                    help="read AT's on-device test back every K iterations (default 0: 8 on CUDA, 1 on the CPU); "
                         "on a GPU, compare --at-read-every 1 with 8: the same iterations per plan, fewer stalls")
@@ -161,8 +185,8 @@ def parse_args(argv=None) -> argparse.Namespace:
     unknown = [v for v in args.variants.split(",") if v not in VARIANTS]
     if unknown:
         p.error(f"unknown variant(s) {unknown}; choose from {list(VARIANTS)}")
-    if args.frames < 1 or args.dppso_frames < 1 or args.at_read_every < 0:
-        p.error("--frames and --dppso-frames must be >= 1 and --at-read-every >= 0")
+    if args.frames < 1 or args.dppso_frames < 1 or args.passes < 1 or args.at_read_every < 0:
+        p.error("--frames, --dppso-frames and --passes must be >= 1 and --at-read-every >= 0")
     return args
 
 
@@ -184,9 +208,12 @@ def main(argv=None) -> int:
         v = VARIANTS[name]
         n = args.dppso_frames if v.per_particle else args.frames
         t0 = time.perf_counter()
-        rows.append(run_variant(v, base, frames[:n]))
+        rows.append(run_variant(v, base, frames[:n], 1 if v.per_particle else args.passes))
         print(f"  {name}: done in {time.perf_counter() - t0:.1f} s", file=sys.stderr, flush=True)
     print(format_table(rows))
+    if args.passes > 1:
+        print("\n".join(f"{r['variant']:<12}plans/s by pass: " + " ".join(f"{x:.1f}" for x in r["plans_per_s_by_pass"])
+                        for r in rows if len(r["plans_per_s_by_pass"]) > 1))
     if args.profile:
         print(format_profile(rows))
     write_json(rows, args.json)

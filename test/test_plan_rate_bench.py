@@ -30,3 +30,14 @@ def test_the_gpu_check_runs_on_the_cpu_with_at_read_back_every_few_iterations(tm
                            "--at-read-every", "4", "--json", str(out)]) == 0
     (row,) = json.loads(out.read_text())
     assert row["frames_collision_free"] == 2 and row["iterations_per_frame"] >= 5  # AT's minimum, still the rule
+
+
+def test_passes_plan_the_same_paths_and_report_the_median_pass(tmp_path, capsys):
+    out = tmp_path / "rows.json"
+    assert plan_rate.main(["--frames", "2", "--variants", "SEPSO", "--no-compile", "--device", "cpu", "--passes", "3",
+                           "--json", str(out)]) == 0
+    (row,) = json.loads(out.read_text())
+    rates = row["plans_per_s_by_pass"]
+    assert len(rates) == 3 and row["plans_per_s"] == sorted(rates)[1]
+    assert row["ms_per_frame"] == pytest.approx(1e3 / row["plans_per_s"])
+    assert "plans/s by pass" in capsys.readouterr().out
