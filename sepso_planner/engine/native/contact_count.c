@@ -358,11 +358,15 @@ static int grow_pool(int wanted) {
 
 /* Split the full lane groups among up to `threads` threads, this one included; each group's count is its own, so
    the counts do not depend on the split.  Fewer than MIN_GROUPS_PER_THREAD groups a thread run on this one alone. */
-static void count_groups(const Share *all, int threads) {
-    int64_t groups = all->full / LANES;
+/* How many threads a call of `groups` lane groups asks for: one per MIN_GROUPS_PER_THREAD, at most `threads`. */
+static int threads_for(int64_t groups, int threads) {
     int64_t wanted = groups / MIN_GROUPS_PER_THREAD;
     int n = (int)(wanted < threads ? wanted : threads);
-    if (n > MAX_THREADS) n = MAX_THREADS;
+    return n < 1 ? 1 : n > MAX_THREADS ? MAX_THREADS : n;
+}
+
+static void count_groups(const Share *all, int threads) {
+    int n = threads_for(all->full / LANES, threads);
     if (n < 2 || pthread_mutex_trylock(&pool.use) != 0) { count_share((void *)all); return; }
     n = 1 + grow_pool(n - 1);
     Share shares[MAX_THREADS];
@@ -396,14 +400,12 @@ static int count_all(const float *px, const float *py, int64_t P, int64_t B, con
     Row *rows = malloc(sizeof(Row) * (E > 0 ? E : 1));
     Loop *loops = malloc(sizeof(Loop) * (E > 0 ? E : 1));
     float *tail = malloc(sizeof(float) * 3 * LANES * P);
-    int most = threads < 1 ? 1 : threads > MAX_THREADS ? MAX_THREADS : threads;
-    Pack *packs = malloc(sizeof(Pack) * (E > 0 ? E : 1) * most);
-    if (rows == NULL || loops == NULL || tail == NULL || packs == NULL) {
-        free(rows); free(loops); free(tail); free(packs);
-        return -1;
-    }
+    if (rows == NULL || loops == NULL || tail == NULL) { free(rows); free(loops); free(tail); return -1; }
     int n_loops = make_loops(rows, make_rows(c, d, reach, valid, v, E, largest, tolerance, margin, rows), loops);
     int64_t full = B - B % LANES;
+    /* One pack per loop for each thread the call may use (the padded capacity can be many times the loops). */
+    Pack *packs = malloc(sizeof(Pack) * (n_loops > 0 ? n_loops : 1) * threads_for(full / LANES, threads));
+    if (packs == NULL) { free(rows); free(loops); free(tail); return -1; }
     Share all = {px, py, P, B, full, 0, 1, rows, loops, n_loops, m, packs, out};
     count_groups(&all, threads);
     if (full < B) { /* the last lanes, padded with copies of the last path */
