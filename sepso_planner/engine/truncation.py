@@ -24,11 +24,11 @@ PAIRWISE_BLOCK = 128  # numpy's PW_BLOCKSIZE: longer sums are split in halves
 
 
 def population_std(values: Sequence[float]) -> float:
-    """``np.std(values)`` of a 1-D float64 sequence, bit for bit, at a tenth of its cost.
+    """``np.std(values)`` of a 1-D float64 sequence, bit for bit, at a sixth of its cost.
 
     AT tests the spread of the last TW best fitnesses every iteration; on a
-    20-value deque ``np.std`` spends about 25 us converting and dispatching,
-    this about 3 us.  It sums as numpy's pairwise summation does, so the
+    20-value deque ``np.std`` spends about 28 us converting and dispatching,
+    this about 5 us.  It sums as numpy's pairwise summation does, so the
     stop iteration (and every figure that depends on it) is unchanged.
     """
     values = list(values)
