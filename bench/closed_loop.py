@@ -80,6 +80,7 @@ class LoopSettings:
     spread: float = 0.02
     time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
     weight: float = PlannerConfig.prediction_weight  # α_p of the prediction penalty, metres
+    near: float = 0.0  # s: a predicted contact this soon counts twice (PlannerConfig.prediction_near_s)
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
@@ -230,10 +231,10 @@ def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopS
     if world != "random":
         grid = scenario_io.load(world).grid  # the capacity depends on the map's size only
         return node_engine(grid, device, compile_, prediction_horizon_s=horizon, robot_speed=s.speed,
-                           prediction_spread=s.spread, prediction_weight=s.weight)
+                           prediction_spread=s.spread, prediction_weight=s.weight, prediction_near_s=s.near)
     cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=edge_capacity, prediction_horizon_s=horizon,
                         robot_speed=s.speed, prediction_spread=s.spread, time_budget_s=s.time_budget,
-                        prediction_weight=s.weight)
+                        prediction_weight=s.weight, prediction_near_s=s.near)
     return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
 
 
@@ -335,6 +336,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help=f"prediction clearance growth in m/s (default {LoopSettings.spread}, {MAP_LOOP.spread} on a map)")
     p.add_argument("--weight", type=float, default=LoopSettings.weight,
                    help=f"weight of the prediction penalty, metres (default {LoopSettings.weight})")
+    p.add_argument("--near", type=float, default=LoopSettings.near,
+                   help=f"a predicted contact within this many seconds counts twice (default {LoopSettings.near})")
     p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
                    help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
                         f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")
@@ -357,6 +360,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
     if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0 or not 0.0 <= args.weight <= 1e6:
         p.error("--time-scale must be in [0, 1000], --time-budget in [0, 3600] seconds and --weight in [0, 1e6] m")
+    if not 0.0 <= args.near <= 600.0:
+        p.error("--near must be in [0, 600] seconds")
     return args
 
 
@@ -365,7 +370,7 @@ def world_settings(world: str, args) -> LoopSettings:
     base = LoopSettings() if world == "random" else MAP_LOOP
     spread = base.spread if args.spread is None else args.spread
     return replace(base, horizon=args.horizon, spread=spread, time_scale=args.time_scale, time_budget=args.time_budget,
-                   weight=args.weight, max_frames=args.max_frames or base.max_frames)
+                   weight=args.weight, near=args.near, max_frames=args.max_frames or base.max_frames)
 
 
 def main(argv=None) -> int:

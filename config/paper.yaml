@@ -10,3 +10,4 @@ planner:
     robot_radius: 0.0
     prediction_horizon_s: 0.0
     prediction_spread: 0.0
+    prediction_near_s: 0.0

@@ -36,12 +36,14 @@ planner:
     refine_rounds: 4          # (compiled) tightening sweeps (0 = shortcut only)
     polish_group_bests: true  # (compiled) polish every group's best too; publish the shortest free one
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
-    # path at robot_speed meets obstacles keeping their velocities within the horizon; on by default:
+    # path at robot_speed meets obstacles keeping their velocities up to the horizon (and standing
+    # there after it); on by default:
     # in the closed-loop benchmark it took arrivals from 52-67 % to 99.5-100 % (bench/closed_loop.py, README)
     prediction_horizon_s: 4.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
     prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second (the maps' setting)
+    prediction_near_s: 0.0    # seconds: a predicted contact this soon counts twice in Q_p (0 = off)
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

@@ -77,10 +77,10 @@ def test_a_path_counts_the_same_whichever_paths_share_its_call(predicted):
     tensors = scene.to_tensors(256, "cpu", moving_only=predicted)
     px, py = swarm_paths(start, goal, 515, 10, 0.4, seed=11)
     if predicted:
-        px, py, t = geometry._clip_to_horizon(px, py, 0.3, 4.0)  # the paths as the prediction cuts them
+        t = geometry.arrival_times(px, py, 0.3).clamp_max(4.0)  # the times as the prediction clamps them
         count = lambda x, y, tt: native_contact.predicted_contact_count(  # noqa: E731
             x, y, tt, tensors.edges.c, tensors.edges.d, tensors.edges.reach, tensors.edges.valid, tensors.edge_v,
-            torch.tensor(0.05), torch.tensor(0.02), torch.tensor(4.0), CONTACT_TOLERANCE)
+            torch.tensor(0.05), torch.tensor(0.02), torch.tensor(4.0), torch.tensor(1.5), CONTACT_TOLERANCE)
     else:
         t = torch.zeros_like(px)
         count = lambda x, y, tt: native(x, y, tensors.edges, 0.05)  # noqa: E731
@@ -137,16 +137,17 @@ def test_rows_that_close_no_polygon_are_counted_row_by_row():
     assert torch.equal(native(px, py, edges, 0.0), expected)
 
 
-@pytest.mark.parametrize("radius, speed, horizon, spread", [(0.05, 0.3, 4.0, 0.02), (0.0, 0.5, 2.0, 0.0),
-                                                             (0.05, 0.8, 1.5, 0.05)])
-def test_predicted_counts_equal_the_expression(monkeypatch, radius, speed, horizon, spread):
-    """Each row's obstacle moving at its own velocity, the clearance growing, the path cut at the horizon."""
+@pytest.mark.parametrize("radius, speed, horizon, spread, near", [(0.05, 0.3, 4.0, 0.02, 0.0), (0.0, 0.5, 2.0, 0.0, 0.0),
+                                                                   (0.05, 0.8, 1.5, 0.05, 0.0), (0.05, 0.3, 4.0, 0.02, 1.5)])
+def test_predicted_counts_equal_the_expression(monkeypatch, radius, speed, horizon, spread, near):
+    """Each row's obstacle moving at its own velocity up to the horizon, the clearance growing, near contacts twice."""
     scene, start, goal = stepped_frames(scenario_io.load("crowded"), 3)[2]
     moving = scene.to_tensors(256, "cpu", moving_only=True)
     as_t = torch.tensor
     for seed, paths_spread in enumerate((0.05, 0.3)):
         px, py = swarm_paths(start, goal, 1003, 10, paths_spread, seed)
-        args = (px, py, moving.edges, moving.edge_v, as_t(radius), as_t(speed), as_t(horizon), as_t(spread))
+        args = (px, py, moving.edges, moving.edge_v, as_t(radius), as_t(speed), as_t(horizon), as_t(spread),
+                as_t(near))
         monkeypatch.setattr(native_contact, "AVAILABLE", False)
         expected = geometry.predicted_contact_count_lanes(*args)
         monkeypatch.setattr(native_contact, "AVAILABLE", True)

@@ -55,7 +55,8 @@ def test_bad_edge_capacities_are_refused(value):
         planner_params.validate({**DEFAULTS, "edge_capacities": value})
 
 
-@pytest.mark.parametrize("name, value", [("robot_speed", 0.0), ("prediction_horizon_s", -1.0), ("prediction_spread", -0.1)])
+@pytest.mark.parametrize("name, value", [("robot_speed", 0.0), ("prediction_horizon_s", -1.0), ("prediction_spread", -0.1),
+                                         ("prediction_near_s", -0.5)])
 def test_bad_prediction_values_are_refused_with_a_reason(name, value):
     with pytest.raises(ValueError, match=name):
         planner_params.validate({**DEFAULTS, name: value})

@@ -21,23 +21,25 @@ BOX = [(1.8, 2.9), (2.2, 2.9), (2.2, 3.3), (1.8, 3.3)]
 SPEED = 0.3
 
 
-def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0, spread=0.0):
+def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0, spread=0.0, near=0.0):
     """Q_p of one path ``(P, 2)`` among ``obstacles``."""
     t = Scene(tuple(obstacles), BOUNDS, radius).to_tensors(16, "cpu", torch.float64, moving_only=True)
     px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
     return float(predicted_contact_count_lanes(px, py, t.edges, t.edge_v, radius, speed,
-                                               horizon, spread)[0])
+                                               horizon, spread, near)[0])
 
 
 def simulated_distance(path, obstacle, speed=SPEED, horizon=60.0, samples=4000, spread=0.0):
-    """Closest approach, less ``spread·t``, of a robot driving ``path`` at ``speed`` to ``obstacle`` moving on."""
+    """Closest approach, less ``spread·t``, of a robot driving ``path`` at ``speed`` to ``obstacle`` moving on
+    until ``horizon`` and standing there after it."""
     path = np.asarray(path, dtype=np.float64)
     seg = np.linalg.norm(np.diff(path, axis=0), axis=1)
     ends = np.concatenate([[0.0], np.cumsum(seg)])
-    times = np.linspace(0.0, min(ends[-1] / speed, horizon), samples)
+    times = np.linspace(0.0, ends[-1] / speed, samples)
     poly, v = np.asarray(obstacle.polygon), np.asarray(obstacle.velocity)
     xs, ys = np.interp(times * speed, ends, path[:, 0]), np.interp(times * speed, ends, path[:, 1])
-    return min(Point(x, y).distance(Polygon(poly + v * t)) - spread * t for x, y, t in zip(xs, ys, times))
+    moved = np.minimum(times, horizon)
+    return min(Point(x, y).distance(Polygon(poly + v * t)) - spread * t for x, y, t in zip(xs, ys, moved))
 
 
 def test_obstacle_arriving_when_the_robot_does_is_a_contact():
@@ -50,9 +52,28 @@ def test_obstacle_that_has_passed_before_the_robot_arrives_is_no_contact():
     assert predicted([(0.5, 2.0), (3.5, 2.0)], [fast]) == 0
 
 
-def test_contact_beyond_the_horizon_is_not_counted():
-    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))
+def test_an_obstacle_is_not_followed_past_the_horizon():
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))  # would cover y = 2 from 4.5 s; at 3 s it is at y 2.3-2.7
     assert predicted([(0.5, 2.0), (2.0, 2.0), (3.5, 2.0)], [falling], horizon=3.0) == 0
+
+
+def test_after_the_horizon_an_obstacle_stands_where_it_was_then():
+    """A path reaching a mover's horizon position later meets it there: waiting past the horizon gains nothing."""
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))  # at 3 s: y 2.3-2.7; gone below y = 2.5 by 4.3 s
+    path = [(0.5, 2.5), (1.4, 2.5), (3.5, 2.5)]  # at x = 1.4 at 3 s, at x 1.8-2.2 from 4.3 s to 5.7 s
+    assert predicted(path, [falling], horizon=60.0) == 0  # followed on, it has passed when the robot comes
+    assert predicted(path, [falling], horizon=3.0) > 0  # stopped at 3 s, it stands on the path
+
+
+def test_an_imminent_contact_counts_twice_and_a_later_one_once():
+    """With ``near``, the segments that start before it count double: one imminent meeting weighs as two."""
+    crossing = Obstacle("box", [(0.7, 2.1), (0.9, 2.1), (0.9, 2.3), (0.7, 2.3)], velocity=(0.0, -0.2))  # at 1 s
+    falling = Obstacle("box", BOX, velocity=(0.0, -0.2))  # at x = 2 when the robot is, 5 s on
+    path = [(0.5, 2.0), (1.0, 2.0), (2.0, 2.0), (3.5, 2.0)]  # segments start at 0, 1.67 and 5 s
+    soon, late = predicted(path, [crossing]), predicted(path, [falling])
+    assert soon > 0 and late > 0
+    assert predicted(path, [crossing], near=1.5) == 2 * soon
+    assert predicted(path, [falling], near=1.5) == late
 
 
 def test_static_obstacles_are_left_to_the_static_count():
@@ -69,6 +90,17 @@ def test_a_still_moving_obstacle_counts_as_the_static_count_at_time_zero():
     assert now > 0 and predicted(path, [crawling]) == now
 
 
+def with_horizon_point(path, horizon, speed=SPEED):
+    """``path`` ``(P, 2)`` with a point where the robot is at ``horizon`` (the count is exact on segments that the
+    horizon does not cut, see ``predicted_contact_count_lanes``)."""
+    ends = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))]) / speed
+    k = int(np.searchsorted(ends, horizon))
+    if k == 0 or k >= len(path):
+        return path
+    at = path[k - 1] + (path[k] - path[k - 1]) * (horizon - ends[k - 1]) / (ends[k] - ends[k - 1])
+    return np.vstack([path[:k], at, path[k:]])
+
+
 def test_spread_keeps_the_robot_further_from_obstacles_that_may_turn():
     falling = Obstacle("box", BOX, velocity=(0.0, -0.1))  # 0.4 m above the path when the robot passes at 5 s
     path = [(0.5, 2.0), (3.5, 2.0)]
@@ -76,8 +108,9 @@ def test_spread_keeps_the_robot_further_from_obstacles_that_may_turn():
     assert predicted(path, [falling], radius=0.1, spread=0.1) > 0
 
 
-@pytest.mark.parametrize("seed, spread", [(s, 0.0) for s in range(4)] + [(s, 0.05) for s in range(4, 6)])
-def test_agrees_with_a_space_time_simulation(seed, spread):
+@pytest.mark.parametrize("seed, spread, horizon", [(s, 0.0, 60.0) for s in range(4)] + [(4, 0.0, 3.0), (5, 0.0, 6.0)]
+                         + [(s, 0.05, 60.0) for s in range(6, 8)] + [(8, 0.05, 4.0)])
+def test_agrees_with_a_space_time_simulation(seed, spread, horizon):
     rng = np.random.default_rng(seed)
     radius, margin = 0.1, 0.02
     checked = 0
@@ -88,10 +121,10 @@ def test_agrees_with_a_space_time_simulation(seed, spread):
                        velocity=tuple(v))
         if Point(*path[0]).distance(Polygon(box.polygon)) <= radius:
             continue
-        gap = simulated_distance(path, box, spread=spread) - radius
+        gap = simulated_distance(path, box, horizon=horizon, spread=spread) - radius
         if abs(gap) < margin:  # too close to call with time samples
             continue
-        hit = predicted(path, [box], radius, spread=spread) > 0
+        hit = predicted(with_horizon_point(path, horizon), [box], radius, horizon=horizon, spread=spread) > 0
         # Exact for fixed clearance; with spread a segment takes its later end's clearance, so it may only over-count.
         assert hit == (gap < 0) if spread == 0 else hit or gap > 0, (path.tolist(), box)
         checked += 1
@@ -130,6 +163,10 @@ def test_prediction_settings_are_validated():
         PlannerConfig(prediction_weight=float("nan"))
 
 
-def test_zero_horizon_counts_only_the_start_as_it_is_now():
+def test_zero_horizon_counts_the_movers_as_they_are_now():
     falling = Obstacle("box", BOX, velocity=(0.0, -0.2))
-    assert predicted([(0.5, 2.0), (2.0, 3.1), (3.5, 2.0)], [falling], horizon=0.0) == 0
+    path = [(0.5, 2.0), (2.0, 3.1), (3.5, 2.0)]  # through the box as it is now, clear of where it goes
+    scene = Scene((falling,), BOUNDS).to_tensors(16, "cpu", torch.float64)
+    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
+    now = float(contact_count_lanes(px, py, scene.edges, 0.0)[0])
+    assert now > 0 and predicted(path, [falling], horizon=0.0) == now and predicted(path, [falling]) == 0

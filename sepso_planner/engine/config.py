@@ -51,6 +51,7 @@ class PlannerConfig:
     prediction_weight: float = 0.30  # α_p of the prediction penalty α_p·Q_p^β, metres
     robot_speed: float = 0.3  # m/s along the path, to time where the robot meets moving obstacles
     prediction_spread: float = 0.0  # m/s: predicted clearance grows by this per second (velocity changes)
+    prediction_near_s: float = 0.0  # s: a predicted contact this soon counts twice in Q_p (imminent; 0: off)
     device: str = "auto"
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
@@ -84,6 +85,7 @@ class PlannerConfig:
         _check_range("prediction_weight", self.prediction_weight, 0.0, math.inf)
         _check_range("robot_speed", self.robot_speed, 1e-3, 100.0)
         _check_range("prediction_spread", self.prediction_spread, 0.0, 100.0)
+        _check_range("prediction_near_s", self.prediction_near_s, 0.0, 600.0)
         if self.device not in DEVICES and not self.device.startswith("cuda:"):
             raise ValueError(f"device must be one of {DEVICES} or 'cuda:N', got {self.device!r}")
         if self.device.startswith("cuda") and not torch.cuda.is_available():

@@ -126,6 +126,7 @@ def predicted_contact_count_lanes(
     speed: float,
     horizon: float,
     spread: float = 0.0,
+    near: float = 0.0,
 ) -> torch.Tensor:
     """Contacts of a robot driving each path at ``speed`` with obstacles moving at their velocities.
 
@@ -134,49 +135,51 @@ def predicted_contact_count_lanes(
     an obstacle move at constant velocity, so in the obstacle's own frame the
     robot moves along the straight segment from ``p_k - v·t_k`` to
     ``p_{k+1} - v·t_{k+1}``: the exact space-time test is the static test of
-    that shifted segment against the obstacle as it is now.  The path is cut
-    where the robot is at ``horizon`` seconds; later motion does not count.
-    ``spread`` (m/s) grows the clearance with time, ``radius + spread·t``,
-    for obstacles that may not keep their velocities; a segment is tested
-    with the clearance of its later end.
+    that shifted segment against the obstacle as it is now.  At ``horizon``
+    seconds each obstacle stops where it would be then, and the rest of the
+    path is tested against it there (each point's time clamped to the
+    horizon), so a path gains nothing by reaching a mover's track just after
+    the horizon.  The one segment that the horizon cuts is tested as if its
+    obstacle's shift grew evenly from its start to its end (which a point at
+    the horizon would make exact).  (When
+    the path was cut at the horizon instead, a robot facing a mover on its way
+    "waited" on zig-zags that put the meeting just past the horizon, frame
+    after frame: the closed loop's slowest episodes.)  ``spread`` (m/s) grows
+    the clearance with time, ``radius + spread·t``, for obstacles that may
+    not keep their velocities; a segment is tested with the clearance of its
+    later end.  A contact of a segment that starts before ``near`` seconds
+    (or of the last point, if reached by then) counts twice: an imminent
+    meeting is one the next plans cannot undo, so even one of them weighs
+    as two far ones (with β = 4: 16 times).
 
     Args:
         px, py: ``(P, B)`` path coordinates, lane layout.
         edges: the rows now, as for :func:`contact_count_lanes` (typically only those of
             moving obstacles, discs included).
         edge_v: ``(E, 2)`` velocity of each edge's obstacle, m/s.
-        radius: robot radius; speed: robot speed, m/s; horizon: seconds; spread: m/s.
+        radius: robot radius; speed: robot speed, m/s; horizon: seconds; spread: m/s; near: seconds.
     Returns:
         ``(B,)`` float tensor of counts.
     """
-    px, py, t = _clip_to_horizon(px, py, speed, horizon)  # (P, B) each
+    t = arrival_times(px, py, speed).clamp_max(horizon)  # (P, B) seconds
     if native_contact.applies(px, edges.c.shape[0]):  # the same counts, skipping pairs too far apart to touch
         as_t = lambda v: torch.as_tensor(v, dtype=px.dtype)  # noqa: E731
         return native_contact.predicted_contact_count(px, py, t, edges.c, edges.d, edges.reach, edges.valid, edge_v,
-                                                      as_t(radius), as_t(spread), as_t(horizon), CONTACT_TOLERANCE)
+                                                      as_t(radius), as_t(spread), as_t(horizon), as_t(near),
+                                                      CONTACT_TOLERANCE)
     t = t[:, None, :]  # (P, 1, B)
     qx = px[:, None, :] - edge_v[None, :, 0, None] * t  # (P, E, B) in each obstacle's frame
     qy = py[:, None, :] - edge_v[None, :, 1, None] * t
     clearance = radius + spread * t  # (P, 1, B)
     pair, point_last = contact_terms(qx, qy, edges, clearance[1:], clearance[-1:])
-    soon = (t[:-1] < horizon).to(px.dtype)  # (S, 1, B) segments that start within the horizon
-    return (pair * soon).sum(dim=(0, 1)) + point_last.sum(dim=(0, 1))
+    weight = 1.0 + (t < near).to(px.dtype)  # (P, 1, B): 2 where a segment (or the last point) comes before near
+    return (pair * weight[:-1]).sum(dim=(0, 1)) + (point_last * weight[-1:]).sum(dim=(0, 1))
 
 
-def _clip_to_horizon(px: torch.Tensor, py: torch.Tensor, speed: float, horizon: float):
-    """Paths ``(P, B)`` cut where the robot is at ``horizon`` seconds, and each point's time ``(P, B)``.
-
-    Points reached later all move to the point reached at the horizon, so the
-    cut path keeps its point count; the segments between them have zero
-    length and the caller leaves them out.
-    """
+def arrival_times(px: torch.Tensor, py: torch.Tensor, speed: float) -> torch.Tensor:
+    """When a robot leaving each path's first point now at ``speed`` reaches each point: ``(P, B) -> (P, B)`` s."""
     dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]  # (S, B)
-    t = torch.cat([torch.zeros_like(px[:1]), (dx * dx + dy * dy).sqrt().cumsum(0)]) / speed  # (P, B) seconds
-    crosses = ((t[:-1] <= horizon) & (t[1:] > horizon)).to(px.dtype)  # (S, B) the segment the horizon cuts
-    frac = ((horizon - t[:-1]) / (t[1:] - t[:-1]).clamp_min(1e-12)).clamp(0.0, 1.0) * crosses  # (S, B)
-    hx, hy = (crosses * px[:-1] + frac * dx).sum(0), (crosses * py[:-1] + frac * dy).sum(0)  # (B,)
-    late = t > horizon  # (P, B)
-    return torch.where(late, hx, px), torch.where(late, hy, py), t.clamp_max(horizon)
+    return torch.cat([torch.zeros_like(px[:1]), (dx * dx + dy * dy).sqrt().cumsum(0)]) / speed
 
 
 def contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):

@@ -78,7 +78,7 @@ def library() -> ctypes.CDLL | None:
     ptr, size, real, count = ctypes.c_void_p, ctypes.c_int64, ctypes.c_float, ctypes.c_int
     lib.sepso_contact_count.argtypes = [ptr, ptr, size, size, ptr, ptr, ptr, ptr, size, real, real, real, count, ptr]
     lib.sepso_predicted_contact_count.argtypes = [ptr, ptr, ptr, size, size, ptr, ptr, ptr, ptr, ptr, size, real,
-                                                  real, real, real, real, count, ptr]
+                                                  real, real, real, real, real, count, ptr]
     for fn in (lib.sepso_contact_count, lib.sepso_predicted_contact_count):
         fn.restype = ctypes.c_int
     return lib
@@ -124,7 +124,8 @@ OPERATORS = torch.library.Library("sepso", "DEF")
 OPERATORS.define("contact_count(Tensor px, Tensor py, Tensor c, Tensor d, Tensor reach, Tensor valid, Tensor radius, "
                  "float tolerance) -> Tensor")
 OPERATORS.define("predicted_contact_count(Tensor px, Tensor py, Tensor t, Tensor c, Tensor d, Tensor reach, "
-                 "Tensor valid, Tensor edge_v, Tensor radius, Tensor spread, Tensor horizon, float tolerance) -> Tensor")
+                 "Tensor valid, Tensor edge_v, Tensor radius, Tensor spread, Tensor horizon, Tensor near, float tolerance) "
+                 "-> Tensor")
 
 
 def _contact_count_cpu(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: torch.Tensor, reach: torch.Tensor,
@@ -144,19 +145,19 @@ def _contact_count_cpu(px: torch.Tensor, py: torch.Tensor, c: torch.Tensor, d: t
 def _predicted_contact_count_cpu(px: torch.Tensor, py: torch.Tensor, t: torch.Tensor, c: torch.Tensor,
                                  d: torch.Tensor, reach: torch.Tensor, valid: torch.Tensor, edge_v: torch.Tensor,
                                  radius: torch.Tensor, spread: torch.Tensor, horizon: torch.Tensor,
-                                 tolerance: float) -> torch.Tensor:
+                                 near: torch.Tensor, tolerance: float) -> torch.Tensor:
     """The contact count with each row's obstacle moving at ``edge_v`` ``(E, 2)``: the prediction's ``Q_p`` ``(B,)``.
 
-    ``px, py`` are the paths already cut at ``horizon`` and ``t`` ``(P, B)`` each point's time
-    (``geometry._clip_to_horizon``); the clearance grows by ``spread`` per second.
+    ``t`` ``(P, B)`` is each point's time, clamped to ``horizon`` (``geometry.arrival_times``); the
+    clearance grows by ``spread`` per second; contacts of segments that start before ``near`` s count twice.
     """
     px, py, t, c, d, reach, valid, edge_v = (x.contiguous() for x in (px, py, t, c, d, reach, valid, edge_v))
     p, b = px.shape
     out = torch.empty(b, dtype=torch.float32)
     return _counted(_kernel().sepso_predicted_contact_count(
         px.data_ptr(), py.data_ptr(), t.data_ptr(), p, b, c.data_ptr(), d.data_ptr(), reach.data_ptr(),
-        valid.data_ptr(), edge_v.data_ptr(), c.shape[0], float(radius), float(spread), float(horizon), tolerance,
-        MARGIN, torch.get_num_threads(), out.data_ptr()), out)
+        valid.data_ptr(), edge_v.data_ptr(), c.shape[0], float(radius), float(spread), float(horizon),
+        float(near), tolerance, MARGIN, torch.get_num_threads(), out.data_ptr()), out)
 
 
 def _one_count_per_path(px, *_):

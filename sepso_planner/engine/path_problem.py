@@ -6,8 +6,8 @@ fixed and added around them.  Like an EvoX ``Problem`` it only evaluates.
 
 With a :class:`Prediction` the fitness gains the moving-obstacle term the
 paper lists as future work, ``α_p·Q_p^β``: ``Q_p`` counts where a robot
-driving the path at its speed would meet the moving obstacles within the
-horizon, if they keep their velocities
+driving the path at its speed would meet the moving obstacles if they keep
+their velocities up to the horizon and then stand where they are
 (:func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`).  ``Q`` (the
 obstacles as they are now) alone still decides what is collision-free.
 """
@@ -32,6 +32,7 @@ class Prediction(NamedTuple):
     horizon: float | torch.Tensor  # seconds
     weight: float | torch.Tensor  # α_p, metres
     spread: float | torch.Tensor = 0.0  # m/s: clearance growth for obstacles that may change velocity
+    near: float | torch.Tensor = 0.0  # s: a contact of a segment starting before this counts twice (0: none)
 
 
 class PathTensors(NamedTuple):
@@ -76,7 +77,7 @@ def evaluate(
 
 def predicted_contacts(px: torch.Tensor, py: torch.Tensor, p: Prediction, radius: float) -> torch.Tensor:
     """``Q_p`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
-    return predicted_contact_count_lanes(px, py, p.edges, p.edge_v, radius, p.speed, p.horizon, p.spread)
+    return predicted_contact_count_lanes(px, py, p.edges, p.edge_v, radius, p.speed, p.horizon, p.spread, p.near)
 
 
 def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:

@@ -313,6 +313,7 @@ class Planner:
             mt.edges, mt.edge_v,
             speed=self._scalar("speed", cfg.robot_speed), horizon=self._scalar("horizon", cfg.prediction_horizon_s),
             weight=self._scalar("weight", cfg.prediction_weight), spread=self._scalar("spread", cfg.prediction_spread),
+            near=self._scalar("near", cfg.prediction_near_s),
         )
 
     def _check_request(self, scene, problem, start, goal):

@@ -46,6 +46,8 @@ PARAMS = (
     ParamSpec("prediction_weight", 0.30, "Weight of the prediction penalty, metres (+ weight·Q_p^beta)", (0.0, 1e6)),
     ParamSpec("robot_speed", 0.3, "Robot speed along the plan, m/s: when it meets the moving obstacles", (0.001, 100.0)),
     ParamSpec("prediction_spread", 0.05, "Growth of the predicted clearance, m/s, for obstacles that may turn", (0.0, 100.0)),
+    ParamSpec("prediction_near_s", 0.0, "A predicted contact within this many seconds counts twice in Q_p (0: off)",
+              (0.0, 600.0)),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
@@ -116,7 +118,8 @@ def engine_config(values: dict, capacity: int | None = None) -> PlannerConfig:
         polish_group_bests=values["polish_group_bests"], device=values["device"], seed=values["seed"], compile=values["compile"],
         edge_capacity=capacity, prediction_horizon_s=values["prediction_horizon_s"],
         prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
-        prediction_spread=values["prediction_spread"], grid_samples=values["map_samples"],
+        prediction_spread=values["prediction_spread"], prediction_near_s=values["prediction_near_s"],
+        grid_samples=values["map_samples"],
         grid_capacity=values["map_cell_capacity"] if values["use_map"] else None,
     )
 

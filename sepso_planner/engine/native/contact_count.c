@@ -5,11 +5,11 @@
    paths in lane layout px, py (P, B), B paths of P points; E obstacle rows c -> d with a
    per-row reach; the robot radius; the count (B,) written to out.
    - sepso_contact_count: contact_count_lanes without the map (the obstacles as they are);
-   - sepso_predicted_contact_count: predicted_contact_count_lanes, given the paths already
-     cut at the horizon and each point's time t (P, B): each row's obstacle moves at its
-     velocity, so the path is tested in its frame (p - v t), with the clearance
-     radius + spread t of each segment's later end, and only segments that start within
-     the horizon count.
+   - sepso_predicted_contact_count: predicted_contact_count_lanes, given each point's time
+     t (P, B), clamped to the horizon: each row's obstacle moves at its velocity up to the
+     horizon and stands there after it, so the path is tested in its frame (p - v t), with
+     the clearance radius + spread t of each segment's later end; a segment that starts
+     before `near` seconds (and the last point, if reached by then) counts twice.
 
    Paths go eight at a time (one SIMD register of floats), the groups of eight shared among the
    threads the caller allows (torch's intra-op thread count).  A row is tested in full only
@@ -69,7 +69,7 @@ static inline vf vmax(vf a, vf b) { return pick(a > b, a, b); }
 /* How an evaluation moves the rows: none (the scene as it is), or the prediction's. */
 typedef struct {
     const float *t;   /* (P, B) each point's time, lane layout as the paths; NULL: no motion */
-    float radius, spread, horizon;
+    float radius, spread, near;
 } Motion;
 
 /* The squared reach of row r at clearance cl, as the expression forms it: (cl + (reach + tolerance))^2. */
@@ -176,18 +176,18 @@ static inline vf load(const float *p) { vf v; memcpy(&v, p, sizeof v); return v;
 /* Up to eight (path, segment) pairs that meet one loop, gathered across lane groups so that the row tests run
    on full registers: of a group of eight consecutive paths, few lanes come near a given obstacle (on the
    crowded scene about two in eight meet a loop's box, on the paper's about three).  Each pair is kept in
-   its obstacle's frame, with its clearance, whether it counts (soon) and its path. */
+   its obstacle's frame, with its clearance, its weight (1, or 2 when near) and its path. */
 typedef struct {
-    float ax[LANES], ay[LANES], bx[LANES], by[LANES], cl[LANES], soon[LANES];
+    float ax[LANES], ay[LANES], bx[LANES], by[LANES], cl[LANES], wt[LANES];
     int64_t path[LANES];
     int n;
 } Pack;
 
-/* Add lane i of a segment (a -> b, clearance, soon) of path `path` to the pack. */
-static inline void pack_lane(Pack *k, int i, vf ax, vf ay, vf bx, vf by, vf cl, vf soon, int64_t path) {
+/* Add lane i of a segment (a -> b, clearance, weight) of path `path` to the pack. */
+static inline void pack_lane(Pack *k, int i, vf ax, vf ay, vf bx, vf by, vf cl, vf wt, int64_t path) {
     int j = k->n++;
     k->ax[j] = ax[i]; k->ay[j] = ay[i]; k->bx[j] = bx[i]; k->by[j] = by[i];
-    k->cl[j] = cl[i]; k->soon[j] = soon[i]; k->path[j] = path;
+    k->cl[j] = cl[i]; k->wt[j] = wt[i]; k->path[j] = path;
 }
 
 /* The row tests of segments a -> b of eight lanes (points where last_point) against the `count` rows from
@@ -212,7 +212,7 @@ static void count_pack(Pack *k, const Row *first, int count, int last_point, flo
         k->ax[j] = k->ax[0]; k->ay[j] = k->ay[0]; k->bx[j] = k->bx[0]; k->by[j] = k->by[0]; k->cl[j] = k->cl[0];
     }
     vf term = count_rows(load(k->ax), load(k->ay), load(k->bx), load(k->by), load(k->cl), first, count, last_point);
-    for (int j = 0; j < k->n; j++) out[k->path[j]] += term[j] * k->soon[j];
+    for (int j = 0; j < k->n; j++) out[k->path[j]] += term[j] * k->wt[j];
     k->n = 0;
 }
 
@@ -233,12 +233,12 @@ static void count_groups_packed(const float *x, const float *y, int64_t stride, 
         for (int64_t g = first; g < end; g += step) {
             int64_t b0 = g * LANES;
             vf ax = load(x + a + b0), ay = load(y + a + b0), bx = load(x + b + b0), by = load(y + b + b0);
-            /* The clearance of a segment is its later end's; a segment that starts past the horizon counts nothing. */
-            vf cl = splat(m->radius), soon = splat(1.0f), ta = splat(0.0f), tb = ta;
+            /* The clearance of a segment is its later end's; one that starts before `near` counts twice. */
+            vf cl = splat(m->radius), wt = splat(1.0f), ta = splat(0.0f), tb = ta;
             if (m->t) {
                 ta = load(m->t + a + b0); tb = load(m->t + b + b0);
                 cl = splat(m->radius) + splat(m->spread) * tb;
-                if (!last_point) soon = as_unit(ta < splat(m->horizon));
+                wt = splat(1.0f) + as_unit(ta < splat(m->near));
             }
             vf qax = ax, qay = ay, qbx = bx, qby = by;
             vf x0 = vmin(qax, qbx), x1 = vmax(qax, qbx), y0 = vmin(qay, qby), y1 = vmax(qay, qby); /* lane boxes */
@@ -256,14 +256,14 @@ static void count_groups_packed(const float *x, const float *y, int64_t stride, 
                 int n = 0;
                 for (int i = 0; i < LANES; i++) n += meets[i] != 0;
                 if (n >= DIRECT_LANES) { /* lanes that do not meet count nothing: test the group as it is */
-                    vf sum = load(out + b0) + count_rows(qax, qay, qbx, qby, cl, row, loop->count, last_point) * soon;
+                    vf sum = load(out + b0) + count_rows(qax, qay, qbx, qby, cl, row, loop->count, last_point) * wt;
                     memcpy(out + b0, &sum, sizeof sum);
                     continue;
                 }
                 Pack *k = &packs[l];
                 for (int i = 0; i < LANES; i++) {
                     if (!meets[i]) continue;
-                    pack_lane(k, i, qax, qay, qbx, qby, cl, soon, b0 + i);
+                    pack_lane(k, i, qax, qay, qbx, qby, cl, wt, b0 + i);
                     if (k->n == LANES) count_pack(k, row, loop->count, last_point, out);
                 }
             }
@@ -437,12 +437,13 @@ int sepso_contact_count(const float *px, const float *py, int64_t P, int64_t B, 
     return count_all(px, py, P, B, c, d, reach, valid, NULL, E, radius, tolerance, margin, &none, threads, out);
 }
 
-/* px, py cut at the horizon and t (P, B) each point's time (clamped to the horizon); v (E, 2) the rows' velocities. */
+/* t (P, B) each point's time, clamped to the horizon (so no clearance exceeds radius + spread horizon); v (E, 2)
+   the rows' velocities; contacts of segments that start before `near` seconds count twice. */
 int sepso_predicted_contact_count(const float *px, const float *py, const float *t, int64_t P, int64_t B,
                                   const float *c, const float *d, const float *reach, const uint8_t *valid,
                                   const float *v, int64_t E, float radius, float spread, float horizon,
-                                  float tolerance, float margin, int threads, float *out) {
-    Motion moving = {t, radius, spread, horizon};
+                                  float near, float tolerance, float margin, int threads, float *out) {
+    Motion moving = {t, radius, spread, near};
     float largest = radius + spread * horizon;
     return count_all(px, py, P, B, c, d, reach, valid, v, E, largest > radius ? largest : radius, tolerance, margin,
                      &moving, threads, out);
