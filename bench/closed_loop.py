@@ -80,7 +80,12 @@ class LoopSettings:
     spread: float = 0.02
     time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
     weight: float = PlannerConfig.prediction_weight  # α_p of the prediction penalty, metres
-    near: float = 0.0  # s: a predicted contact this soon counts twice (PlannerConfig.prediction_near_s)
+    # s: a predicted contact this soon counts twice (PlannerConfig.prediction_near_s).  Chosen on seeds 0-99
+    # (crowd 0-49), --time-scale 0, movers standing at the horizon: 1.5 s took bounce seed 1159's and crowd
+    # seed 6's collisions away (plans that kept one imminent contact, Q_p = 1, cheaper than a detour) with
+    # as many collisions in all (4: velocity changes next to the robot) and times 15.6 / 16.2 / 20.2 s
+    # against 15.9 / 16.1 / 19.5 s at 0 (README).
+    near: float = 1.5
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive

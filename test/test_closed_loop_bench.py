@@ -163,14 +163,14 @@ def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
 
 
 def test_the_command_line_sets_the_prediction_and_the_time_budget_of_sepso():
-    args = closed_loop.parse_args(["--spread", "0.02", "--time-budget", "0.1", "--weight", "3"])
+    args = closed_loop.parse_args(["--spread", "0.02", "--time-budget", "0.1", "--weight", "3", "--near", "0.5"])
     settings = closed_loop.world_settings("random", args)
     cfg = closed_loop.make_planner("sepso_prediction", "cpu", False, settings).config
     assert (cfg.prediction_spread, cfg.time_budget_s, cfg.prediction_horizon_s) == (0.02, 0.1, settings.horizon)
-    assert cfg.prediction_weight == 3.0
+    assert (cfg.prediction_weight, cfg.prediction_near_s) == (3.0, 0.5)
     depot = closed_loop.make_planner("sepso_prediction", "cpu", False, closed_loop.world_settings("depot", args), "depot")
-    assert depot.config.prediction_weight == 3.0
-    for bad in (["--time-budget", "-1"], ["--weight", "-1"]):
+    assert (depot.config.prediction_weight, depot.config.prediction_near_s) == (3.0, 0.5)
+    for bad in (["--time-budget", "-1"], ["--weight", "-1"], ["--near", "-1"]):
         with pytest.raises(SystemExit):
             closed_loop.parse_args(bad)
 
