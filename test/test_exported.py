@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
 from typing import NamedTuple
 
 import pytest
@@ -83,3 +86,26 @@ def test_a_cache_that_cannot_be_written_still_gives_a_working_function(tmp_path)
         torch.testing.assert_close(fn(*args)[1], blend(*args)[1])
     torch.testing.assert_close(fn(*args)[1], blend(*args)[1])  # the package stays loaded for this process
     assert len(fn.variants) == 1 and fn.stored == []
+
+
+def test_a_loaded_package_leaves_no_extracted_copy_even_when_the_process_ends_with_os_exit(tmp_path):
+    """The nodes end with ``os._exit``, which skips the loader's own clean-up: no 2.7 MB folder per engine in /tmp."""
+    exported.export(blend, inputs(), {}, tmp_path / "blend.pt2")
+    script = (
+        "import os, sys, torch\n"
+        "from pathlib import Path\n"
+        "sys.path.insert(0, sys.argv[2])\n"
+        "from test_exported import blend, inputs\n"
+        "from sepso_planner.engine import exported\n"
+        "package = exported.load(sys.argv[1])\n"
+        "mapped = [line.split(maxsplit=5)[5].strip() for line in open('/proc/self/maps') if 'aotinductor_' in line]\n"
+        "print(len(mapped), sum(Path(p.removesuffix(' (deleted)')).exists() for p in mapped))\n"
+        "torch.testing.assert_close(package(*inputs())[1], blend(*inputs())[1])  # it runs without its files\n"
+        "sys.stdout.flush()\n"
+        "os._exit(0)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script, str(tmp_path / "blend.pt2"), str(Path(__file__).parent)],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    mapped, still_there = map(int, done.stdout.split())
+    assert mapped >= 1 and still_there == 0

@@ -24,8 +24,10 @@ from __future__ import annotations
 
 import hashlib
 import pickle
+import shutil
 import sys
 import tempfile
+import threading
 import warnings
 from pathlib import Path
 from typing import Any, Callable
@@ -136,7 +138,41 @@ def export(fn: Callable, args: tuple, kwargs: dict, path: Path | str) -> Exporte
 def load(path: Path | str) -> Exported:
     """The package :func:`export` saved at ``path``."""
     key, out_structure = pickle.loads(Path(f"{path}.sig").read_bytes())
-    return Exported(torch._inductor.aoti_load_package(str(path)).loader, key, out_structure)
+    return Exported(_load_package(path).loader, key, out_structure)
+
+
+_LOADING = threading.Lock()  # one package extracted and loaded at a time, so each knows its own folder
+
+
+def _load_package(path: Path | str):
+    """``aoti_load_package(path)``, leaving no extracted copy of the package behind in the temp folder.
+
+    The loader extracts the package into a fresh ``aotinductor_*`` folder and
+    ``dlopen``s its library from there; it removes the folder when it is
+    destroyed, which a process that ends with ``os._exit`` (the nodes do, see
+    ``nodes.spin``) or a kill never does: 2.7 MB left in ``/tmp`` per engine
+    function and process.  A loaded library needs no file, so the folders that
+    this load mapped (read from ``/proc/self/maps``) are removed at once.
+    """
+    with _LOADING:
+        before = _mapped_extractions()
+        loaded = torch._inductor.aoti_load_package(str(path))
+        for folder in _mapped_extractions() - before:
+            shutil.rmtree(folder, ignore_errors=True)
+    return loaded
+
+
+def _mapped_extractions() -> set[Path]:
+    """The ``aotinductor_*`` folders of the libraries this process has mapped (none where there is no /proc)."""
+    try:
+        lines = Path("/proc/self/maps").read_text().splitlines()
+    except OSError:
+        return set()
+    folders = set()
+    for fields in (line.split(maxsplit=5) for line in lines):
+        parts = Path(fields[5]).parts if len(fields) == 6 else ()  # the mapped file's path, when there is one
+        folders.update(Path(*parts[: i + 1]) for i, part in enumerate(parts) if part.startswith("aotinductor_"))
+    return folders
 
 
 class ExportOnFirstCall:
