@@ -43,7 +43,7 @@ planner:
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
     prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second (the maps' setting)
-    prediction_near_s: 0.0    # seconds: a predicted contact this soon counts twice in Q_p (0 = off)
+    prediction_near_s: 1.5    # seconds: a predicted contact this soon counts twice in Q_p (0 = off)
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

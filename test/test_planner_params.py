@@ -15,7 +15,7 @@ def test_the_defaults_are_a_robots_and_paper_yaml_gives_the_papers():
 
     cfg = planner_params.engine_config(DEFAULTS)
     assert (cfg.groups, cfg.particles, cfg.waypoints) == (8, 170, 8)
-    assert cfg.predicts and (cfg.prediction_horizon_s, cfg.prediction_spread) == (4.0, 0.05)
+    assert cfg.predicts and (cfg.prediction_horizon_s, cfg.prediction_spread, cfg.prediction_near_s) == (4.0, 0.05, 1.5)
     assert DEFAULTS["robot_radius"] == 0.08
     paper = {**DEFAULTS, **paper_parameters()}
     planner_params.validate(paper)
@@ -30,7 +30,7 @@ def test_prediction_parameters_reach_the_engine_and_only_switching_it_on_or_off_
     assert cfg.predicts and cfg.prediction_horizon_s == 4.0 and cfg.robot_speed == 0.5
     assert planner_params.needs_rebuild(off, on) and planner_params.needs_rebuild(on, off)
     for name, value in [("prediction_horizon_s", 2.0), ("prediction_weight", 1.0), ("robot_speed", 0.2),
-                        ("prediction_spread", 0.1), ("alpha", 0.5), ("seed", 7),
+                        ("prediction_spread", 0.1), ("prediction_near_s", 0.5), ("alpha", 0.5), ("seed", 7),
                         ("hyperparams_file", "evolved_path"), ("torch_threads", 2)]:
         assert not planner_params.needs_rebuild(on, {**on, name: value}), name
 

@@ -46,7 +46,7 @@ PARAMS = (
     ParamSpec("prediction_weight", 0.30, "Weight of the prediction penalty, metres (+ weight·Q_p^beta)", (0.0, 1e6)),
     ParamSpec("robot_speed", 0.3, "Robot speed along the plan, m/s: when it meets the moving obstacles", (0.001, 100.0)),
     ParamSpec("prediction_spread", 0.05, "Growth of the predicted clearance, m/s, for obstacles that may turn", (0.0, 100.0)),
-    ParamSpec("prediction_near_s", 0.0, "A predicted contact within this many seconds counts twice in Q_p (0: off)",
+    ParamSpec("prediction_near_s", 1.5, "A predicted contact within this many seconds counts twice in Q_p (0: off)",
               (0.0, 600.0)),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
