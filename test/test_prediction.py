@@ -29,6 +29,13 @@ def predicted(path, obstacles, radius=0.0, speed=SPEED, horizon=60.0, spread=0.0
                                                horizon, spread, near)[0])
 
 
+def counted_now(path, obstacles, radius=0.0):
+    """The static contact count ``Q`` of one path ``(P, 2)`` against ``obstacles`` as they are now."""
+    scene = Scene(tuple(obstacles), BOUNDS).to_tensors(16, "cpu", torch.float64)
+    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
+    return float(contact_count_lanes(px, py, scene.edges, radius)[0])
+
+
 def simulated_distance(path, obstacle, speed=SPEED, horizon=60.0, samples=4000, spread=0.0):
     """Closest approach, less ``spread·t``, of a robot driving ``path`` at ``speed`` to ``obstacle`` moving on
     until ``horizon`` and standing there after it."""
@@ -84,9 +91,7 @@ def test_static_obstacles_are_left_to_the_static_count():
 def test_a_still_moving_obstacle_counts_as_the_static_count_at_time_zero():
     crawling = Obstacle("box", BOX, velocity=(1e-9, 0.0))
     path = [(1.0, 3.1), (3.0, 3.1)]
-    scene = Scene((crawling,), BOUNDS).to_tensors(16, "cpu", torch.float64)
-    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
-    now = float(contact_count_lanes(px, py, scene.edges, 0.0)[0])
+    now = counted_now(path, [crawling])
     assert now > 0 and predicted(path, [crawling]) == now
 
 
@@ -166,7 +171,5 @@ def test_prediction_settings_are_validated():
 def test_zero_horizon_counts_the_movers_as_they_are_now():
     falling = Obstacle("box", BOX, velocity=(0.0, -0.2))
     path = [(0.5, 2.0), (2.0, 3.1), (3.5, 2.0)]  # through the box as it is now, clear of where it goes
-    scene = Scene((falling,), BOUNDS).to_tensors(16, "cpu", torch.float64)
-    px, py = to_lanes(torch.tensor(np.asarray([path]), dtype=torch.float64))
-    now = float(contact_count_lanes(px, py, scene.edges, 0.0)[0])
+    now = counted_now(path, [falling])
     assert now > 0 and predicted(path, [falling], horizon=0.0) == now and predicted(path, [falling]) == 0
