@@ -203,9 +203,11 @@ def test_freed_memory_goes_back_to_the_system():
     def rss_mib():
         return int(Path("/proc/self/statm").read_text().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
 
-    chunks = [bytearray(b"x") * (16 * 1024) for _ in range(4096)]  # 64 MiB on the heap
-    kept = [bytearray(b"y") * 100 for _ in range(4096)]
-    del chunks
+    # 64 MiB on the heap, each 16 KiB block followed by a live 1 KiB one (above pymalloc's 512 bytes, so on the
+    # heap too): the freed blocks are holes below live ones, which free() itself cannot hand back
+    pairs = [(bytearray(b"x") * (16 * 1024), bytearray(b"y") * 1024) for _ in range(4096)]
+    chunks, kept = [p[0] for p in pairs], [p[1] for p in pairs]
+    del pairs, chunks
     before = rss_mib()
     return_freed_memory()
     assert before - rss_mib() > 32 and len(kept) == 4096
