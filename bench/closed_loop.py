@@ -14,9 +14,10 @@ a start and goal at least 10 m apart, all drawn from the episode's seed;
 SEPSO is the node's map engine).  The judge (:mod:`benchlib.loop_judge`)
 is exact: the robot disc against the walls anywhere on the polyline it
 drove, and against each moving obstacle over the whole frame, both moving
-at constant velocity.  Motion modes: constant velocity with bouncing,
-random velocity changes, and a crowd of 16 moving obstacles changing
-velocity.  Planners, on the same seeds: SEPSO without and with the
+at constant velocity; a collision that only a velocity change within its
+frame made (unseen by the plan) is counted apart as well.  Motion modes:
+constant velocity with bouncing, random velocity changes, and a crowd of
+16 moving obstacles changing velocity.  Planners, on the same seeds: SEPSO without and with the
 moving-obstacle prediction term, and the exact visibility graph on each
 snapshot (``vg``) and on obstacles swept over the horizon (``vg_swept``).
 The robot's recoveries for a frame without a collision-free plan, in the
@@ -50,7 +51,7 @@ from sepso_sim.random_scene import random_scenario
 
 from benchlib.cli import add_run_args, apply_threads, write_json
 from benchlib.graph_peers import GraphPeer
-from benchlib.loop_judge import Movers, touches
+from benchlib.loop_judge import Movers, free_had_they_coasted, touches
 from benchlib.map_engine import node_engine, warmed
 
 # mode: (velocity changes per second and obstacle, moving obstacles of a random world; a map has its own)
@@ -112,6 +113,7 @@ class Episode:
     travelled_m: float
     plan_ms: list
     frames_without_plan: int = 0
+    after_turn: bool = False  # collided only because a mover changed velocity within the frame (loop_judge)
 
 
 def make_world(world: str, seed: int, mode: str, s: LoopSettings) -> World:
@@ -154,7 +156,9 @@ def run_episode(planner, world: World, seed: int, s: LoopSettings) -> Episode:
         robot = route[0]
         arrived = not collided and np.linalg.norm(robot - goal) <= s.goal_tolerance
         if collided or arrived:
-            return Episode(arrived, collided, frame + 1, (frame + 1) * s.dt, travelled, plan_ms, unplanned)
+            after_turn = collided and free_had_they_coasted(times, points, before, s.radius, s.dt, world.walls)
+            return Episode(arrived, collided, frame + 1, (frame + 1) * s.dt, travelled, plan_ms, unplanned,
+                           after_turn)
     return Episode(False, False, s.max_frames, s.max_frames * s.dt, travelled, plan_ms, unplanned)
 
 
@@ -280,6 +284,7 @@ def summarise(world: str, mode: str, planner: str, episodes: list[Episode], seed
         "first_seed": seeds[0],
         "arrival_rate": len(arrived) / len(episodes),
         "collisions": sum(e.collided for e in episodes),
+        "collisions_after_turn": sum(e.after_turn for e in episodes),
         "timeouts": sum(not e.arrived and not e.collided for e in episodes),
         "mean_time_to_goal_s": float(np.mean([e.time_s for e in arrived])) if arrived else float("nan"),
         "mean_travelled_m": float(np.mean([e.travelled_m for e in arrived])) if arrived else float("nan"),
@@ -289,6 +294,7 @@ def summarise(world: str, mode: str, planner: str, episodes: list[Episode], seed
         "arrived_seeds": [seed for seed, e in zip(seeds, episodes) if e.arrived],
         "arrival_times_s": {str(seed): e.time_s for seed, e in zip(seeds, episodes) if e.arrived},  # to join runs
         "collided_seeds": [seed for seed, e in zip(seeds, episodes) if e.collided],
+        "after_turn_seeds": [seed for seed, e in zip(seeds, episodes) if e.after_turn],
         "timed_out_seeds": [seed for seed, e in zip(seeds, episodes) if not e.arrived and not e.collided],
     }
 
@@ -308,17 +314,19 @@ def add_common_times(rows: list[dict], times: dict) -> None:
 
 def format_table(rows: list[dict]) -> str:
     """The rows as a fixed-width table, then the seeds that collided or timed out."""
-    head = (f"{'world':<10}{'mode':<8}{'planner':<18}{'seeds':>10}{'arrived':>9}{'collisions':>11}{'timeouts':>9}"
-            f"{'time s':>8}{'common':>8}{'path m':>8}{'plan ms':>9}{'p99':>7}{'no plan':>9}")
+    head = (f"{'world':<10}{'mode':<8}{'planner':<18}{'seeds':>10}{'arrived':>9}{'collisions':>11}{'turns':>6}"
+            f"{'timeouts':>9}{'time s':>8}{'common':>8}{'path m':>8}{'plan ms':>9}{'p99':>7}{'no plan':>9}")
     lines = [head, "-" * len(head)]
     for r in rows:
         seeds = f"{r['first_seed']}-{r['first_seed'] + r['seeds'] - 1}"
         lines.append(f"{r['world']:<10}{r['mode']:<8}{r['planner']:<18}{seeds:>10}{r['arrival_rate']:>9.1%}"
-                     f"{r['collisions']:>11}{r['timeouts']:>9}{r['mean_time_to_goal_s']:>8.1f}"
+                     f"{r['collisions']:>11}{r['collisions_after_turn']:>6}{r['timeouts']:>9}"
+                     f"{r['mean_time_to_goal_s']:>8.1f}"
                      f"{r['common_time_to_goal_s']:>8.1f}{r['mean_travelled_m']:>8.2f}"
                      f"{r['mean_plan_ms']:>9.2f}{r['p99_plan_ms']:>7.1f}{r['frames_without_plan']:>9}")
-    lines.append("(common: mean time to goal over the seeds on which every planner of the world and mode arrived)")
-    for kind in ("collided", "timed_out"):
+    lines.append("(turns: of the collisions, those only a velocity change within the frame made, unseen by the plan;"
+                 " common: mean time to goal over the seeds on which every planner of the world and mode arrived)")
+    for kind in ("collided", "after_turn", "timed_out"):
         lines += [f"{kind} seeds, {r['world']}, {r['mode']}, {r['planner']}: {r[kind + '_seeds']}"
                   for r in rows if r[kind + "_seeds"]]
     return "\n".join(lines)

@@ -8,17 +8,19 @@ import torch
 
 import closed_loop
 from benchlib.graph_peers import GraphPeer
-from benchlib.loop_judge import Movers, touches
+from benchlib.loop_judge import Movers, free_had_they_coasted, touches
 from sepso_planner.engine.geometry import contact_count
 from sepso_planner.engine.status import PlanStatus
 
 SQUARE = np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]])
 
 
-def still(*polygons, discs=()) -> Movers:
-    """Movers at one instant: ``polygons`` and ``discs`` as ``(centre, radius)``."""
+def still(*polygons, discs=(), velocities=None, disc_velocities=None) -> Movers:
+    """Movers at one instant: ``polygons`` and ``discs`` as ``(centre, radius)``; velocities (m/s) zero unless given."""
+    rows = lambda values, n: np.zeros((n, 2)) if values is None else np.array(values, dtype=float)  # noqa: E731
     return Movers(list(polygons), np.array([c for c, _ in discs], dtype=float).reshape(-1, 2),
-                  np.array([r for _, r in discs], dtype=float))
+                  np.array([r for _, r in discs], dtype=float), rows(velocities, len(polygons)),
+                  rows(disc_velocities, len(discs)))
 
 
 def drove(*points, dt=1.0):
@@ -71,6 +73,32 @@ def test_a_wall_anywhere_along_the_drive_is_a_collision():
     assert not touches(*drove((0.0, 2.0), (2.0, 2.0)), still(), still(), 0.05, 1.0)
 
 
+def test_a_collision_only_a_turn_within_the_frame_made_is_told_apart_from_one_the_plan_could_see():
+    robot = drove((2.5, 1.5), (2.5, 1.5))  # standing 0.5 m right of the square all the frame
+    moved = still(SQUARE + np.array([1.0, 0.0]))
+    seen_coming = still(SQUARE, velocities=[(1.0, 0.0)])  # it was already moving there: the plan saw it
+    assert touches(*robot, seen_coming, moved, 0.05, 1.0)
+    assert not free_had_they_coasted(*robot, seen_coming, 0.05, 1.0)
+    turned = still(SQUARE, velocities=[(0.0, 1.0)])  # it was moving up, away, and turned right within the frame
+    assert touches(*robot, turned, moved, 0.05, 1.0)
+    assert free_had_they_coasted(*robot, turned, 0.05, 1.0)
+    disc = still(discs=[((1.0, 1.5), 0.2)], disc_velocities=[(0.0, -1.0)])  # a disc turned the same way
+    assert touches(*robot, disc, still(discs=[((3.0, 1.5), 0.2)]), 0.05, 1.0)
+    assert free_had_they_coasted(*robot, disc, 0.05, 1.0)
+
+
+def test_coasting_movers_land_where_the_sim_moves_them_when_no_velocity_changes():
+    settings = closed_loop.LoopSettings()
+    sim = closed_loop.make_world("random", 3, "bounce", settings).sim
+    before = Movers.of(sim)
+    sim.step(0.1)  # short enough that nothing reaches the limits
+    after, coasted = Movers.of(sim), before.coasted(0.1)
+    assert np.abs(before.velocities).max() > 0  # some do move
+    for a, b in zip(after.polygons, coasted.polygons):
+        np.testing.assert_allclose(a, b, atol=1e-12)
+    np.testing.assert_allclose(after.centres, coasted.centres, atol=1e-12)
+
+
 def test_a_drive_past_the_end_of_its_route_stands_there_for_the_rest_of_the_frame():
     times, points, rest = closed_loop.drive(np.array([[0.0, 0.0], [1.0, 0.0]]), speed=0.5, duration=4.0)
     np.testing.assert_allclose(times, [0.0, 2.0, 4.0])
@@ -96,8 +124,9 @@ def test_a_short_episode_reports_its_figures():
     episode = closed_loop.run_episode(planner, closed_loop.make_world("random", 1, "random", settings), 1, settings)
     assert episode.frames <= 3 and len(episode.plan_ms) == episode.frames
     row = closed_loop.summarise("random", "random", "sepso", [episode], [1])
-    assert {"world", "mode", "planner", "seeds", "arrival_rate", "collisions", "mean_time_to_goal_s",
-            "mean_plan_ms"} <= set(row)
+    assert {"world", "mode", "planner", "seeds", "arrival_rate", "collisions", "collisions_after_turn",
+            "mean_time_to_goal_s", "mean_plan_ms"} <= set(row)
+    assert row["collisions_after_turn"] <= row["collisions"]
     assert row["arrival_times_s"] == ({"1": episode.time_s} if episode.arrived else {})
 
 

@@ -10,6 +10,11 @@ comes within the robot radius of the obstacle as it stood at the frame's
 start: one exact distance per obstacle, no sampled instants that a thin or
 fast obstacle could slip between.  Walls stand still: the driven polyline's
 own distance to them.
+
+A collision is also classed: had every mover kept the velocity it had at
+the frame's start (the velocity the plan saw), would the robot's frame have
+been free?  If so, only a velocity change within the frame (which no
+planner can see before its next plan) made it: :func:`free_had_they_coasted`.
 """
 
 from __future__ import annotations
@@ -22,19 +27,34 @@ from shapely.geometry import LineString, Polygon
 
 @dataclass(frozen=True)
 class Movers:
-    """The moving things at one instant: polygons, and discs as centres ``(K, 2)`` and radii ``(K,)``."""
+    """The moving things at one instant, in m and m/s.
+
+    Polygons with their velocities ``(O, 2)``; discs as centres ``(K, 2)``,
+    radii ``(K,)`` and velocities ``(K, 2)``.
+    """
 
     polygons: list
     centres: np.ndarray
     radii: np.ndarray
+    velocities: np.ndarray
+    disc_velocities: np.ndarray
 
     @classmethod
     def of(cls, sim) -> "Movers":
         """The movers of a ``DynamicScene`` now (translated copies of checked shapes: no re-check)."""
-        discs = sim.disc_states()
-        return cls([np.array(polygon) for _, polygon, _, _ in sim.obstacle_states()],
-                   np.array([c for _, c, _, _, _ in discs], dtype=np.float64).reshape(-1, 2),
-                   np.array([r for _, _, r, _, _ in discs], dtype=np.float64))
+        obstacles, discs = sim.obstacle_states(), sim.disc_states()
+        as_rows = lambda values: np.array(values, dtype=np.float64).reshape(-1, 2)  # noqa: E731
+        return cls([np.array(polygon) for _, polygon, _, _ in obstacles],
+                   as_rows([c for _, c, _, _, _ in discs]),
+                   np.array([r for _, _, r, _, _ in discs], dtype=np.float64),
+                   as_rows([v for _, _, v, _ in obstacles]),
+                   as_rows([v for _, _, _, v, _ in discs]))
+
+    def coasted(self, dt: float) -> "Movers":
+        """Where the movers would be ``dt`` s later at their velocities now (no bounce, no change)."""
+        polygons = [p + v * dt for p, v in zip(self.polygons, self.velocities)]
+        return Movers(polygons, self.centres + self.disc_velocities * dt, self.radii, self.velocities,
+                      self.disc_velocities)
 
 
 def touches(times: np.ndarray, points: np.ndarray, before: Movers, after: Movers, radius: float, dt: float,
@@ -56,6 +76,17 @@ def touches(times: np.ndarray, points: np.ndarray, before: Movers, after: Movers
         return False
     relative = points[None] - frac[None] * (after.centres - before.centres)[:, None, :]  # (M, K, 2)
     return bool(np.any(polyline_distance(relative, before.centres) <= before.radii + radius))
+
+
+def free_had_they_coasted(times: np.ndarray, points: np.ndarray, before: Movers, radius: float, dt: float,
+                          walls=None) -> bool:
+    """Whether the frame :func:`touches` judged would have been free had every mover kept its velocity of ``before``.
+
+    True for a collision only a velocity change within the frame made (a
+    new random velocity; on a map, a step taken back off a wall): the
+    plan, made from the frame's start, could not have seen it.
+    """
+    return not touches(times, points, before, before.coasted(dt), radius, dt, walls)
 
 
 def polyline_distance(polylines: np.ndarray, points: np.ndarray) -> np.ndarray:
