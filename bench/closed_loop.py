@@ -87,11 +87,15 @@ class LoopSettings:
     # as many collisions in all (4: velocity changes next to the robot) and times 15.6 / 16.2 / 20.2 s
     # against 15.9 / 16.1 / 19.5 s at 0 (README).
     near: float = 1.5
+    # m/s: a mover's velocity change may take it anywhere up to this (the world's fastest mover, as
+    # DynamicScene draws new velocities), unseen until the next plan a frame on
+    # (PlannerConfig.prediction_turn_speed, with prediction_replan_s = dt; 0: off).  Not tuned: the world's bound.
+    turn_speed: float = 0.15
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
 # (the warehouse's longest held-out routes are 50-56 m: 100-112 s on the optimum itself).
-MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000, spread=0.05)
+MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000, spread=0.05, turn_speed=0.5)
 
 
 @dataclass(frozen=True)
@@ -240,10 +244,12 @@ def make_planner(name: str, device: str, compile_: bool, s: LoopSettings = LoopS
     if world != "random":
         grid = scenario_io.load(world).grid  # the capacity depends on the map's size only
         return node_engine(grid, device, compile_, prediction_horizon_s=horizon, robot_speed=s.speed,
-                           prediction_spread=s.spread, prediction_weight=s.weight, prediction_near_s=s.near)
+                           prediction_spread=s.spread, prediction_weight=s.weight, prediction_near_s=s.near,
+                           prediction_turn_speed=s.turn_speed, prediction_replan_s=s.dt)
     cfg = PlannerConfig(device=device, compile=compile_, edge_capacity=edge_capacity, prediction_horizon_s=horizon,
                         robot_speed=s.speed, prediction_spread=s.spread, time_budget_s=s.time_budget,
-                        prediction_weight=s.weight, prediction_near_s=s.near)
+                        prediction_weight=s.weight, prediction_near_s=s.near, prediction_turn_speed=s.turn_speed,
+                        prediction_replan_s=s.dt)
     return Planner(cfg, hyperparams.load(hyperparams.shipped("paper_sepso_path")))
 
 
@@ -351,6 +357,9 @@ def parse_args(argv=None) -> argparse.Namespace:
                    help=f"weight of the prediction penalty, metres (default {LoopSettings.weight})")
     p.add_argument("--near", type=float, default=LoopSettings.near,
                    help=f"a predicted contact within this many seconds counts twice (default {LoopSettings.near})")
+    p.add_argument("--turn-speed", type=float, default=None,
+                   help="movers may turn at once at up to this speed, m/s, unseen until the next plan (default: the "
+                        f"world's fastest mover, {LoopSettings.turn_speed} or {MAP_LOOP.turn_speed} on a map; 0: off)")
     p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
                    help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
                         f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")
@@ -373,8 +382,8 @@ def parse_args(argv=None) -> argparse.Namespace:
         p.error("--horizon must be in (0, 600] seconds, --spread in [0, 100] m/s and --max-frames >= 1")
     if not 0.0 <= args.time_scale <= 1000.0 or not 0.0 <= args.time_budget <= 3600.0 or not 0.0 <= args.weight <= 1e6:
         p.error("--time-scale must be in [0, 1000], --time-budget in [0, 3600] seconds and --weight in [0, 1e6] m")
-    if not 0.0 <= args.near <= 600.0:
-        p.error("--near must be in [0, 600] seconds")
+    if not 0.0 <= args.near <= 600.0 or not 0.0 <= (args.turn_speed or 0.0) <= 100.0:
+        p.error("--near must be in [0, 600] seconds and --turn-speed in [0, 100] m/s")
     return args
 
 
@@ -382,8 +391,10 @@ def world_settings(world: str, args) -> LoopSettings:
     """The robot and episode of ``world`` (``MAP_LOOP`` on a map), with the command line's changes."""
     base = LoopSettings() if world == "random" else MAP_LOOP
     spread = base.spread if args.spread is None else args.spread
+    turn_speed = base.turn_speed if args.turn_speed is None else args.turn_speed
     return replace(base, horizon=args.horizon, spread=spread, time_scale=args.time_scale, time_budget=args.time_budget,
-                   weight=args.weight, near=args.near, max_frames=args.max_frames or base.max_frames)
+                   weight=args.weight, near=args.near, turn_speed=turn_speed,
+                   max_frames=args.max_frames or base.max_frames)
 
 
 def main(argv=None) -> int:

@@ -11,3 +11,4 @@ planner:
     prediction_horizon_s: 0.0
     prediction_spread: 0.0
     prediction_near_s: 0.0
+    prediction_turn_speed: 0.0

@@ -44,6 +44,10 @@ planner:
     robot_speed: 0.3          # m/s
     prediction_spread: 0.05   # m/s: the predicted clearance grows by this per second (the maps' setting)
     prediction_near_s: 1.5    # seconds: a predicted contact this soon counts twice in Q_p (0 = off)
+    # movers may turn at once, unseen until the next plan: the drive until then keeps clear of wherever
+    # they could be by then (switching it on or off is compiled; either one at 0 = off)
+    prediction_turn_speed: 0.15  # m/s: the fastest a mover may go after a turn
+    prediction_replan_s: 0.1  # seconds until the next plan: the replanning period (10 Hz obstacle frames)
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range
     frame_id: map

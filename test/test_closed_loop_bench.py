@@ -192,22 +192,28 @@ def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
 
 
 def test_the_command_line_sets_the_prediction_and_the_time_budget_of_sepso():
-    args = closed_loop.parse_args(["--spread", "0.02", "--time-budget", "0.1", "--weight", "3", "--near", "0.5"])
+    args = closed_loop.parse_args(["--spread", "0.02", "--time-budget", "0.1", "--weight", "3", "--near", "0.5",
+                                   "--turn-speed", "0.1"])
     settings = closed_loop.world_settings("random", args)
     cfg = closed_loop.make_planner("sepso_prediction", "cpu", False, settings).config
     assert (cfg.prediction_spread, cfg.time_budget_s, cfg.prediction_horizon_s) == (0.02, 0.1, settings.horizon)
     assert (cfg.prediction_weight, cfg.prediction_near_s) == (3.0, 0.5)
+    assert (cfg.prediction_turn_speed, cfg.prediction_replan_s) == (0.1, settings.dt)
     depot = closed_loop.make_planner("sepso_prediction", "cpu", False, closed_loop.world_settings("depot", args), "depot")
     assert (depot.config.prediction_weight, depot.config.prediction_near_s) == (3.0, 0.5)
-    for bad in (["--time-budget", "-1"], ["--weight", "-1"], ["--near", "-1"]):
+    assert (depot.config.prediction_turn_speed, depot.config.prediction_replan_s) == (0.1, closed_loop.MAP_LOOP.dt)
+    for bad in (["--time-budget", "-1"], ["--weight", "-1"], ["--near", "-1"], ["--turn-speed", "-1"]):
         with pytest.raises(SystemExit):
             closed_loop.parse_args(bad)
 
 
-def test_each_world_keeps_the_spread_chosen_for_it_unless_the_command_line_sets_one():
+def test_each_world_keeps_its_own_spread_and_turn_speed_unless_the_command_line_sets_them():
     defaults = closed_loop.parse_args([])
     assert closed_loop.world_settings("random", defaults).spread == 0.02
     assert closed_loop.world_settings("depot", defaults).spread == 0.05
+    # the movers may turn at up to the world's fastest speed
+    assert closed_loop.world_settings("random", defaults).turn_speed == closed_loop.LoopSettings.obstacle_speed
+    assert closed_loop.world_settings("depot", defaults).turn_speed == closed_loop.MAP_LOOP.obstacle_speed
     assert closed_loop.world_settings("depot", closed_loop.parse_args(["--spread", "0"])).spread == 0.0
 
 

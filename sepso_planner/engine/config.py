@@ -52,6 +52,8 @@ class PlannerConfig:
     robot_speed: float = 0.3  # m/s along the path, to time where the robot meets moving obstacles
     prediction_spread: float = 0.0  # m/s: predicted clearance grows by this per second (velocity changes)
     prediction_near_s: float = 0.0  # s: a predicted contact this soon counts twice in Q_p (imminent; 0: off)
+    prediction_turn_speed: float = 0.0  # m/s: movers may turn at up to this, unseen until the next plan (0: off)
+    prediction_replan_s: float = 0.0  # s: until the next plan, what a turn has to reach the robot in (0: off)
     device: str = "auto"
     seed: int = 0
     compile: bool = True  # torch.compile the iteration (start-up cost, then fast)
@@ -86,6 +88,8 @@ class PlannerConfig:
         _check_range("robot_speed", self.robot_speed, 1e-3, 100.0)
         _check_range("prediction_spread", self.prediction_spread, 0.0, 100.0)
         _check_range("prediction_near_s", self.prediction_near_s, 0.0, 600.0)
+        _check_range("prediction_turn_speed", self.prediction_turn_speed, 0.0, 100.0)
+        _check_range("prediction_replan_s", self.prediction_replan_s, 0.0, 60.0)
         if self.device not in DEVICES and not self.device.startswith("cuda:"):
             raise ValueError(f"device must be one of {DEVICES} or 'cuda:N', got {self.device!r}")
         if self.device.startswith("cuda") and not torch.cuda.is_available():
@@ -102,6 +106,11 @@ class PlannerConfig:
     def predicts(self) -> bool:
         """Whether the fitness has the moving-obstacle prediction term."""
         return self.prediction_horizon_s > 0.0
+
+    @property
+    def turns(self) -> bool:
+        """Whether the prediction term also counts where the movers could be if they turned now (compiled in)."""
+        return self.predicts and self.prediction_turn_speed > 0.0 and self.prediction_replan_s > 0.0
 
     @property
     def dims(self) -> int:

@@ -2,7 +2,7 @@
 
 A compiled engine (:class:`~sepso_planner.engine.planner.EngineFunctions`)
 depends only on a few of the planner's settings: the swarm and path sizes, the
-edge and map-cell capacities, the polish's shape, prediction on or off, the
+edge and map-cell capacities, the polish's shape, prediction (and its turns) on or off, the
 robot radius, the device and torch's thread count.  The store keys an entry by
 those, the torch and Python versions, the CPU (inductor's code is for its flags), a digest of this package's engine
 sources and whether the native contact kernel is in use (a step compiled
@@ -64,7 +64,9 @@ def compiled_config(config: PlannerConfig) -> PlannerConfig:
     polish (no time limits, polish on) whatever the node's settings are.
     """
     kept = {name: getattr(config, name) for name in COMPILED_FIELDS}
-    return PlannerConfig(**kept, device=str(config.torch_device()), prediction_horizon_s=1.0 if config.predicts else 0.0)
+    on = lambda flag: 1.0 if flag else 0.0  # noqa: E731
+    return PlannerConfig(**kept, device=str(config.torch_device()), prediction_horizon_s=on(config.predicts),
+                         prediction_turn_speed=on(config.turns), prediction_replan_s=on(config.turns))
 
 
 @dataclass(frozen=True)

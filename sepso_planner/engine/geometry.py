@@ -162,6 +162,14 @@ def predicted_contact_count_lanes(
         ``(B,)`` float tensor of counts.
     """
     t = arrival_times(px, py, speed).clamp_max(horizon)  # (P, B) seconds
+    return timed_contact_count_lanes(px, py, t, edges, edge_v, radius, spread, horizon, near)
+
+
+def timed_contact_count_lanes(px, py, t, edges: Edges, edge_v, radius, spread, horizon, near) -> torch.Tensor:
+    """:func:`predicted_contact_count_lanes` of a robot at ``(px, py)`` ``(P, B)`` at the times ``t`` ``(P, B)``.
+
+    Each time at most ``horizon`` seconds; ``(B,)`` counts.
+    """
     if native_contact.applies(px, edges.c.shape[0]):  # the same counts, skipping pairs too far apart to touch
         as_t = lambda v: torch.as_tensor(v, dtype=px.dtype)  # noqa: E731
         return native_contact.predicted_contact_count(px, py, t, edges.c, edges.d, edges.reach, edges.valid, edge_v,
@@ -176,10 +184,78 @@ def predicted_contact_count_lanes(
     return (pair * weight[:-1]).sum(dim=(0, 1)) + (point_last * weight[-1:]).sum(dim=(0, 1))
 
 
+# The drive until the next plan is tested in this many equal pieces, each at the clearance of its later
+# end: a staircase over the turn's cone, exact at each piece's end and at most a third of its growth over
+# the whole drive too wide before it.
+TURN_PIECES = 3
+# ... with the path's first this many waypoints among the pieces' ends when the drive reaches them, so it
+# follows the path round its corners there (the drive is 0.15 m in the closed loop, the waypoints about
+# 0.4 m apart; a third corner within it would be cut by a chord).
+TURN_CORNERS = 2
+
+
+def turn_contact_count_lanes(
+    px: torch.Tensor,
+    py: torch.Tensor,
+    edges: Edges,
+    radius: float,
+    speed: float,
+    turn_speed: float,
+    replan_s: float,
+) -> torch.Tensor:
+    """Contacts of the robot's drive until its next plan with wherever a mover that turns now could be.
+
+    A moving obstacle may take a new velocity (up to ``turn_speed``) at
+    once, and a replanning robot sees that only at its next plan,
+    ``replan_s`` seconds on: until then it drives what it planned.  ``t``
+    seconds from now such an obstacle is within ``turn_speed·t`` of where
+    it is now, so the drive up to ``replan_s`` is tested against the
+    obstacles as they are now with the clearance ``radius + turn_speed·t``,
+    in :data:`TURN_PIECES` pieces, each at the clearance of its later end
+    (:func:`timed_contact_count_lanes` with the obstacles standing), with
+    the path's first :data:`TURN_CORNERS` waypoints among the pieces' ends.
+    A waypoint past the drive's end repeats it: a contact there counts once
+    more, as does one at a waypoint that falls on a piece's end.
+
+    Args:
+        px, py: ``(P, B)`` path coordinates, lane layout.
+        edges: the moving obstacles' rows now.
+        radius: robot radius; speed: robot speed, m/s; turn_speed: m/s; replan_s: seconds.
+    Returns:
+        ``(B,)`` float tensor of counts.
+    """
+    drive = speed * replan_s  # metres
+    pieces = torch.arange(TURN_PIECES + 1, dtype=px.dtype, device=px.device)[:, None] / TURN_PIECES  # (K, 1)
+    corners = arc_lengths(px[:TURN_CORNERS + 2], py[:TURN_CORNERS + 2])[1:TURN_CORNERS + 1]  # (M, B)
+    at = torch.cat([(pieces * drive).expand(-1, px.shape[1]), corners.clamp_max(drive)]).sort(dim=0).values
+    qx, qy = points_along(px, py, at)  # (K + M, B) on the path
+    standing = torch.zeros_like(edges.c)  # (E, 2) m/s
+    return timed_contact_count_lanes(qx, qy, at / speed, edges, standing, radius, turn_speed, replan_s, 0.0)
+
+
+def points_along(px: torch.Tensor, py: torch.Tensor, lengths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """The points ``(K, B)`` (x, then y) at arc lengths ``lengths`` ``(K, 1)`` or ``(K, B)`` along each path ``(P, B)``.
+
+    A length past a path's end gives its last point.
+    """
+    arc = arc_lengths(px, py)  # (P, B)
+    at = torch.minimum(lengths.expand(-1, px.shape[1]), arc[-1:])  # (K, B)
+    seg = (arc[None, 1:-1] < at[:, None]).sum(1)  # (K, B) index of the segment holding each length
+    a, b = arc.gather(0, seg), arc.gather(0, seg + 1)
+    frac = ((at - a) / (b - a).clamp_min(1e-12)).clamp(0.0, 1.0)
+    x0, y0 = px.gather(0, seg), py.gather(0, seg)
+    return x0 + frac * (px.gather(0, seg + 1) - x0), y0 + frac * (py.gather(0, seg + 1) - y0)
+
+
 def arrival_times(px: torch.Tensor, py: torch.Tensor, speed: float) -> torch.Tensor:
     """When a robot leaving each path's first point now at ``speed`` reaches each point: ``(P, B) -> (P, B)`` s."""
+    return arc_lengths(px, py) / speed
+
+
+def arc_lengths(px: torch.Tensor, py: torch.Tensor) -> torch.Tensor:
+    """The length of each path up to each of its points: ``(P, B) -> (P, B)`` metres."""
     dx, dy = px[1:] - px[:-1], py[1:] - py[:-1]  # (S, B)
-    return torch.cat([torch.zeros_like(px[:1]), (dx * dx + dy * dy).sqrt().cumsum(0)]) / speed
+    return torch.cat([torch.zeros_like(px[:1]), (dx * dx + dy * dy).sqrt().cumsum(0)])
 
 
 def contact_terms(qx, qy, edges: Edges, segment_radius, last_radius):

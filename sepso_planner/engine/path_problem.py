@@ -8,8 +8,11 @@ With a :class:`Prediction` the fitness gains the moving-obstacle term the
 paper lists as future work, ``α_p·Q_p^β``: ``Q_p`` counts where a robot
 driving the path at its speed would meet the moving obstacles if they keep
 their velocities up to the horizon and then stand where they are
-(:func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`).  ``Q`` (the
-obstacles as they are now) alone still decides what is collision-free.
+(:func:`~sepso_planner.engine.geometry.predicted_contact_count_lanes`), and,
+when the movers may turn, where the drive until the next plan could meet
+them (:func:`~sepso_planner.engine.geometry.turn_contact_count_lanes`).
+``Q`` (the obstacles as they are now) alone still decides what is
+collision-free.
 """
 
 from __future__ import annotations
@@ -19,7 +22,12 @@ from typing import NamedTuple
 import numpy as np
 import torch
 
-from .geometry import Edges, contact_count_lanes, path_length_lanes, predicted_contact_count_lanes
+from .geometry import (Edges, contact_count_lanes, path_length_lanes, predicted_contact_count_lanes,
+                       turn_contact_count_lanes)
+
+# A contact of the drive until the next plan counts this many times in Q_p: like a near one (and for the
+# same reason) it is a meeting the next plans cannot undo.
+TURN_WEIGHT = 2.0
 
 
 class Prediction(NamedTuple):
@@ -33,6 +41,9 @@ class Prediction(NamedTuple):
     weight: float | torch.Tensor  # α_p, metres
     spread: float | torch.Tensor = 0.0  # m/s: clearance growth for obstacles that may change velocity
     near: float | torch.Tensor = 0.0  # s: a contact of a segment starting before this counts twice (0: none)
+    # m/s and s: the movers may turn at up to turn_speed, unseen until the next plan replan_s on (None: off)
+    turn_speed: float | torch.Tensor | None = None
+    replan_s: float | torch.Tensor | None = None
 
 
 class PathTensors(NamedTuple):
@@ -76,8 +87,15 @@ def evaluate(
 
 
 def predicted_contacts(px: torch.Tensor, py: torch.Tensor, p: Prediction, radius: float) -> torch.Tensor:
-    """``Q_p`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon."""
-    return predicted_contact_count_lanes(px, py, p.edges, p.edge_v, radius, p.speed, p.horizon, p.spread, p.near)
+    """``Q_p`` ``(B,)`` of paths ``(P, B)``: where they would meet the moving obstacles soon.
+
+    With ``turn_speed`` set, a contact with where a mover could be if it
+    turned now, before the next plan, adds :data:`TURN_WEIGHT`.
+    """
+    q = predicted_contact_count_lanes(px, py, p.edges, p.edge_v, radius, p.speed, p.horizon, p.spread, p.near)
+    if p.turn_speed is None:
+        return q
+    return q + TURN_WEIGHT * turn_contact_count_lanes(px, py, p.edges, radius, p.speed, p.turn_speed, p.replan_s)
 
 
 def prediction_penalty(px: torch.Tensor, py: torch.Tensor, p: Prediction, beta: float, radius: float) -> torch.Tensor:

@@ -314,6 +314,8 @@ class Planner:
             speed=self._scalar("speed", cfg.robot_speed), horizon=self._scalar("horizon", cfg.prediction_horizon_s),
             weight=self._scalar("weight", cfg.prediction_weight), spread=self._scalar("spread", cfg.prediction_spread),
             near=self._scalar("near", cfg.prediction_near_s),
+            turn_speed=self._scalar("turn_speed", cfg.prediction_turn_speed) if cfg.turns else None,
+            replan_s=self._scalar("replan_s", cfg.prediction_replan_s) if cfg.turns else None,
         )
 
     def _check_request(self, scene, problem, start, goal):

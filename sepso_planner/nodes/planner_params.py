@@ -48,6 +48,10 @@ PARAMS = (
     ParamSpec("prediction_spread", 0.05, "Growth of the predicted clearance, m/s, for obstacles that may turn", (0.0, 100.0)),
     ParamSpec("prediction_near_s", 1.5, "A predicted contact within this many seconds counts twice in Q_p (0: off)",
               (0.0, 600.0)),
+    ParamSpec("prediction_turn_speed", 0.15, "Movers may turn at once at up to this speed, m/s: the drive until the "
+              "next plan keeps clear of wherever they could be by then (0: off)", (0.0, 100.0)),
+    ParamSpec("prediction_replan_s", 0.1, "Seconds until the next plan sees a turn: the replanning period (0: off)",
+              (0.0, 60.0)),
     ParamSpec("device", "auto", "Torch device: auto (CUDA when present), cpu, cuda or cuda:N"),
     ParamSpec("seed", 0, "Seed of the swarm's random numbers", (0, 2**31 - 1)),
     ParamSpec("torch_threads", 1, "CPU threads for torch (0: torch's default); 1 holds up best when cores are shared", (0, 256)),
@@ -75,7 +79,7 @@ PARAMS = (
 
 # Engine settings compiled into its step (tensor shapes, device, loop counts): a change needs new engines.
 # So do the robot radius (a compiled constant: as a tensor it slowed the contact kernel 2.2x) and
-# switching prediction on or off; every other parameter applies to the engines in use.
+# switching prediction, or its turns, on or off; every other parameter applies to the engines in use.
 COMPILED = ("groups", "particles", "waypoints", "device", "compile", "refine_rounds", "polish_group_bests")
 REBUILD = set(COMPILED) | {"edge_capacities", "robot_radius", "use_map", "map_cell_capacity", "map_samples"}
 MAP_INTAKE = {"frame_id", "map_occupied_threshold", "map_unknown_is_occupied", "use_map"}  # the map is read again
@@ -89,8 +93,13 @@ def defaults() -> dict:
 
 def needs_rebuild(before: dict, after: dict) -> bool:
     """Whether going from parameter values ``before`` to ``after`` needs newly built engines."""
-    return any(before[n] != after[n] for n in REBUILD) or (
-        (before["prediction_horizon_s"] > 0) != (after["prediction_horizon_s"] > 0))
+    return any(before[n] != after[n] for n in REBUILD) or switches(before) != switches(after)
+
+
+def switches(values: dict) -> tuple[bool, bool]:
+    """What of the prediction the engines compile in: whether it is on, and whether it counts turns."""
+    predicts = values["prediction_horizon_s"] > 0
+    return predicts, predicts and values["prediction_turn_speed"] > 0 and values["prediction_replan_s"] > 0
 
 
 def ladder(values: dict) -> list[int]:
@@ -101,8 +110,11 @@ def ladder(values: dict) -> list[int]:
 def applied_config(engine: PlannerConfig, values: dict) -> PlannerConfig:
     """``values`` as a config for an engine already built as ``engine``: its compiled settings stay."""
     keep = {name: getattr(engine, name) for name in (*COMPILED_FIELDS, "device", "compile")}
-    if engine.predicts != (values["prediction_horizon_s"] > 0):  # on/off changes the compiled step
+    predicts, turns = switches(values)
+    if engine.predicts != predicts:  # on/off changes the compiled step
         keep["prediction_horizon_s"] = engine.prediction_horizon_s
+    if engine.turns != turns:
+        keep.update(prediction_turn_speed=engine.prediction_turn_speed, prediction_replan_s=engine.prediction_replan_s)
     return engine_config(values, engine.edge_capacity).with_changes(**keep)
 
 
@@ -119,6 +131,7 @@ def engine_config(values: dict, capacity: int | None = None) -> PlannerConfig:
         edge_capacity=capacity, prediction_horizon_s=values["prediction_horizon_s"],
         prediction_weight=values["prediction_weight"], robot_speed=values["robot_speed"],
         prediction_spread=values["prediction_spread"], prediction_near_s=values["prediction_near_s"],
+        prediction_turn_speed=values["prediction_turn_speed"], prediction_replan_s=values["prediction_replan_s"],
         grid_samples=values["map_samples"],
         grid_capacity=values["map_cell_capacity"] if values["use_map"] else None,
     )
