@@ -87,15 +87,18 @@ class LoopSettings:
     # as many collisions in all (4: velocity changes next to the robot) and times 15.6 / 16.2 / 20.2 s
     # against 15.9 / 16.1 / 19.5 s at 0 (README).
     near: float = 1.5
-    # m/s: a mover's velocity change may take it anywhere up to this (the world's fastest mover, as
-    # DynamicScene draws new velocities), unseen until the next plan a frame on
-    # (PlannerConfig.prediction_turn_speed, with prediction_replan_s = dt; 0: off).  Not tuned: the world's bound.
-    turn_speed: float = 0.15
+    # m/s: the drive until the next plan (a frame) keeps clear of where a mover turning now at up to this
+    # could be (PlannerConfig.prediction_turn_speed, with prediction_replan_s = dt; 0: off).  Chosen on
+    # seeds 0-99 (crowd 0-49), --time-scale 0: the world's bound, 0.15 (a new velocity is drawn up to
+    # it), took the collisions from 0 / 2 / 2 (bounce / random / crowd) to 1 / 0 / 0 with 2 timeouts and
+    # 16.6 / 16.6 / 21.3 s to the goal; 0.10 to 0 / 0 / 1, 15.9 / 16.5 / 20.2 s, against 15.6 / 16.2 / 20.2
+    # s without (README).  On a map, the same share of its fastest mover.
+    turn_speed: float = 0.1
 
 
 # On a map: a faster robot among the map scenarios' movers (0.2-0.5 m/s), 5 plans a second, 200 s to arrive
 # (the warehouse's longest held-out routes are 50-56 m: 100-112 s on the optimum itself).
-MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000, spread=0.05, turn_speed=0.5)
+MAP_LOOP = LoopSettings(speed=0.5, obstacle_speed=0.5, dt=0.2, max_frames=1000, spread=0.05, turn_speed=0.33)
 
 
 @dataclass(frozen=True)
@@ -358,8 +361,9 @@ def parse_args(argv=None) -> argparse.Namespace:
     p.add_argument("--near", type=float, default=LoopSettings.near,
                    help=f"a predicted contact within this many seconds counts twice (default {LoopSettings.near})")
     p.add_argument("--turn-speed", type=float, default=None,
-                   help="movers may turn at once at up to this speed, m/s, unseen until the next plan (default: the "
-                        f"world's fastest mover, {LoopSettings.turn_speed} or {MAP_LOOP.turn_speed} on a map; 0: off)")
+                   help="movers may turn at once at up to this speed, m/s, unseen until the next plan (default "
+                        f"{LoopSettings.turn_speed}, {MAP_LOOP.turn_speed} on a map: two thirds of the fastest mover; "
+                        "0: off)")
     p.add_argument("--time-budget", type=float, default=LoopSettings.time_budget,
                    help="SEPSO's time budget off a map, seconds: with a free path known, a plan ends by then "
                         f"(default {LoopSettings.time_budget}: AT alone; on a map the node's default applies)")

@@ -46,7 +46,7 @@ planner:
     prediction_near_s: 1.5    # seconds: a predicted contact this soon counts twice in Q_p (0 = off)
     # movers may turn at once, unseen until the next plan: the drive until then keeps clear of wherever
     # they could be by then (switching it on or off is compiled; either one at 0 = off)
-    prediction_turn_speed: 0.15  # m/s: the fastest a mover may go after a turn
+    prediction_turn_speed: 0.1   # m/s: how fast a mover may go after a turn (the closed loop's choice)
     prediction_replan_s: 0.1  # seconds until the next plan: the replanning period (10 Hz obstacle frames)
     # the scene
     bounds: [0.05, 0.05, 3.6, 3.6]  # planning area [xmin, ymin, xmax, ymax]; the paper's search range

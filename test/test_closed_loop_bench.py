@@ -211,9 +211,8 @@ def test_each_world_keeps_its_own_spread_and_turn_speed_unless_the_command_line_
     defaults = closed_loop.parse_args([])
     assert closed_loop.world_settings("random", defaults).spread == 0.02
     assert closed_loop.world_settings("depot", defaults).spread == 0.05
-    # the movers may turn at up to the world's fastest speed
-    assert closed_loop.world_settings("random", defaults).turn_speed == closed_loop.LoopSettings.obstacle_speed
-    assert closed_loop.world_settings("depot", defaults).turn_speed == closed_loop.MAP_LOOP.obstacle_speed
+    assert closed_loop.world_settings("random", defaults).turn_speed == 0.1  # two thirds of the fastest mover
+    assert closed_loop.world_settings("depot", defaults).turn_speed == 0.33
     assert closed_loop.world_settings("depot", closed_loop.parse_args(["--spread", "0"])).spread == 0.0
 
 

@@ -16,7 +16,7 @@ def test_the_defaults_are_a_robots_and_paper_yaml_gives_the_papers():
     cfg = planner_params.engine_config(DEFAULTS)
     assert (cfg.groups, cfg.particles, cfg.waypoints) == (8, 170, 8)
     assert cfg.predicts and (cfg.prediction_horizon_s, cfg.prediction_spread, cfg.prediction_near_s) == (4.0, 0.05, 1.5)
-    assert cfg.turns and (cfg.prediction_turn_speed, cfg.prediction_replan_s) == (0.15, 0.1)
+    assert cfg.turns and (cfg.prediction_turn_speed, cfg.prediction_replan_s) == (0.1, 0.1)
     assert DEFAULTS["robot_radius"] == 0.08
     paper = {**DEFAULTS, **paper_parameters()}
     planner_params.validate(paper)

@@ -48,7 +48,7 @@ PARAMS = (
     ParamSpec("prediction_spread", 0.05, "Growth of the predicted clearance, m/s, for obstacles that may turn", (0.0, 100.0)),
     ParamSpec("prediction_near_s", 1.5, "A predicted contact within this many seconds counts twice in Q_p (0: off)",
               (0.0, 600.0)),
-    ParamSpec("prediction_turn_speed", 0.15, "Movers may turn at once at up to this speed, m/s: the drive until the "
+    ParamSpec("prediction_turn_speed", 0.1, "Movers may turn at once at up to this speed, m/s: the drive until the "
               "next plan keeps clear of wherever they could be by then (0: off)", (0.0, 100.0)),
     ParamSpec("prediction_replan_s", 0.1, "Seconds until the next plan sees a turn: the replanning period (0: off)",
               (0.0, 60.0)),
