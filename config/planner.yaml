@@ -38,7 +38,8 @@ planner:
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
     # path at robot_speed meets obstacles keeping their velocities up to the horizon (and standing
     # there after it); on by default:
-    # in the closed-loop benchmark it took arrivals from 45-69 % to 99-100 % (bench/closed_loop.py, README)
+    # in the closed-loop benchmark it took arrivals from 40-68 % to 99-100 %, with no collision in 700
+    # episodes (bench/closed_loop.py, README)
     prediction_horizon_s: 4.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
     robot_speed: 0.3          # m/s
