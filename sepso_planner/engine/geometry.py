@@ -230,7 +230,8 @@ def turn_contact_count_lanes(
     at = torch.cat([(pieces * drive).expand(-1, px.shape[1]), corners.clamp_max(drive)]).sort(dim=0).values
     qx, qy = points_along(px, py, at)  # (K + M, B) on the path
     standing = torch.zeros_like(edges.c)  # (E, 2) m/s
-    return timed_contact_count_lanes(qx, qy, at / speed, edges, standing, radius, turn_speed, replan_s, 0.0)
+    t = (at / speed).clamp_max(replan_s)  # (K + M, B) seconds, past the path's end too (the robot stands there)
+    return timed_contact_count_lanes(qx, qy, t, edges, standing, radius, turn_speed, replan_s, 0.0)
 
 
 def points_along(px: torch.Tensor, py: torch.Tensor, lengths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
