@@ -38,7 +38,7 @@ planner:
     # moving-obstacle prediction: + prediction_weight * Q_p^beta, Q_p = where a robot driving the
     # path at robot_speed meets obstacles keeping their velocities up to the horizon (and standing
     # there after it); on by default:
-    # in the closed-loop benchmark it took arrivals from 40-68 % to 99-100 %, with no collision in 700
+    # in the closed-loop benchmark it took arrivals from 40-68 % to 98-100 %, with 1 collision in 750
     # episodes (bench/closed_loop.py, README)
     prediction_horizon_s: 4.0 # seconds; 0 = off (switching it on or off is compiled)
     prediction_weight: 0.3    # metres
