@@ -14,7 +14,8 @@ from shapely.geometry import Point, Polygon
 
 from sepso_planner.engine import hyperparams
 from sepso_planner.engine.config import PlannerConfig
-from sepso_planner.engine.geometry import TURN_PIECES, points_along, to_lanes, turn_contact_count_lanes
+from sepso_planner.engine.geometry import (TURN_PIECES, arc_lengths, points_along, to_lanes,
+                                           turn_contact_count_lanes)
 from sepso_planner.engine.path_problem import TURN_WEIGHT, Prediction, predicted_contacts
 from sepso_planner.engine.planner import Planner
 from sepso_planner.engine.scene import Bounds, Obstacle, Scene
@@ -49,7 +50,8 @@ def closest_margin(path, obstacle, turn_speed, replan_s, extra_s=0.0, samples=20
 
 def test_points_along_a_path_are_at_their_arc_lengths_and_stop_at_its_end():
     px, py = lanes([(0.0, 0.0), (0.1, 0.0), (0.1, 0.0), (0.1, 0.3)])  # a corner after 0.1 m, a repeated point
-    x, y = points_along(px, py, torch.tensor([[0.0], [0.05], [0.1], [0.25], [9.0]], dtype=torch.float64))
+    lengths = torch.tensor([[0.0], [0.05], [0.1], [0.25], [9.0]], dtype=torch.float64)
+    x, y = points_along(px, py, arc_lengths(px, py), lengths)
     np.testing.assert_allclose(torch.stack([x[:, 0], y[:, 0]], 1), [[0.0, 0.0], [0.05, 0.0], [0.1, 0.0],
                                                                     [0.1, 0.15], [0.1, 0.3]], atol=1e-12)
 

@@ -24,6 +24,12 @@ COMPILED_FIELDS = ("groups", "particles", "waypoints", "refine_rounds", "polish_
                    "grid_samples", "grid_capacity")
 
 
+def prediction_switches(horizon_s: float, turn_speed: float, replan_s: float) -> tuple[bool, bool]:
+    """What of the prediction an engine compiles in: whether it is on, and whether it counts turns."""
+    predicts = horizon_s > 0.0
+    return predicts, predicts and turn_speed > 0.0 and replan_s > 0.0
+
+
 @dataclass(frozen=True)
 class PlannerConfig:
     """Everything that shapes a plan except the scene and the hyper-parameters."""
@@ -105,12 +111,12 @@ class PlannerConfig:
     @property
     def predicts(self) -> bool:
         """Whether the fitness has the moving-obstacle prediction term."""
-        return self.prediction_horizon_s > 0.0
+        return prediction_switches(self.prediction_horizon_s, self.prediction_turn_speed, self.prediction_replan_s)[0]
 
     @property
     def turns(self) -> bool:
         """Whether the prediction term also counts where the movers could be if they turned now (compiled in)."""
-        return self.predicts and self.prediction_turn_speed > 0.0 and self.prediction_replan_s > 0.0
+        return prediction_switches(self.prediction_horizon_s, self.prediction_turn_speed, self.prediction_replan_s)[1]
 
     @property
     def dims(self) -> int:

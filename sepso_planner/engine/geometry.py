@@ -226,20 +226,22 @@ def turn_contact_count_lanes(
     """
     drive = speed * replan_s  # metres
     pieces = torch.arange(TURN_PIECES + 1, dtype=px.dtype, device=px.device)[:, None] / TURN_PIECES  # (K, 1)
-    corners = arc_lengths(px[:TURN_CORNERS + 2], py[:TURN_CORNERS + 2])[1:TURN_CORNERS + 1]  # (M, B)
+    arc = arc_lengths(px, py)  # (P, B)
+    corners = arc[1:TURN_CORNERS + 1]  # (M, B)
     at = torch.cat([(pieces * drive).expand(-1, px.shape[1]), corners.clamp_max(drive)]).sort(dim=0).values
-    qx, qy = points_along(px, py, at)  # (K + M, B) on the path
+    qx, qy = points_along(px, py, arc, at)  # (K + M, B) on the path
     standing = torch.zeros_like(edges.c)  # (E, 2) m/s
     t = (at / speed).clamp_max(replan_s)  # (K + M, B) seconds, past the path's end too (the robot stands there)
     return timed_contact_count_lanes(qx, qy, t, edges, standing, radius, turn_speed, replan_s, 0.0)
 
 
-def points_along(px: torch.Tensor, py: torch.Tensor, lengths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+def points_along(px: torch.Tensor, py: torch.Tensor, arc: torch.Tensor,
+                 lengths: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """The points ``(K, B)`` (x, then y) at arc lengths ``lengths`` ``(K, 1)`` or ``(K, B)`` along each path ``(P, B)``.
 
+    ``arc`` is the paths' :func:`arc_lengths` (the caller has them already).
     A length past a path's end gives its last point.
     """
-    arc = arc_lengths(px, py)  # (P, B)
     at = torch.minimum(lengths.expand(-1, px.shape[1]), arc[-1:])  # (K, B)
     seg = (arc[None, 1:-1] < at[:, None]).sum(1)  # (K, B) index of the segment holding each length
     a, b = arc.gather(0, seg), arc.gather(0, seg + 1)

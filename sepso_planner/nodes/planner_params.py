@@ -12,7 +12,7 @@ import math
 from pathlib import Path
 
 from sepso_planner.engine import hyperparams
-from sepso_planner.engine.config import COMPILED_FIELDS, ROBOT_RADIUS_M, PlannerConfig
+from sepso_planner.engine.config import COMPILED_FIELDS, ROBOT_RADIUS_M, PlannerConfig, prediction_switches
 from sepso_planner.engine.hyperparams import HyperParams
 from sepso_planner.engine.scene import Bounds
 
@@ -97,9 +97,9 @@ def needs_rebuild(before: dict, after: dict) -> bool:
 
 
 def switches(values: dict) -> tuple[bool, bool]:
-    """What of the prediction the engines compile in: whether it is on, and whether it counts turns."""
-    predicts = values["prediction_horizon_s"] > 0
-    return predicts, predicts and values["prediction_turn_speed"] > 0 and values["prediction_replan_s"] > 0
+    """:func:`~sepso_planner.engine.config.prediction_switches` of parameter values."""
+    return prediction_switches(values["prediction_horizon_s"], values["prediction_turn_speed"],
+                               values["prediction_replan_s"])
 
 
 def ladder(values: dict) -> list[int]:
