@@ -75,12 +75,10 @@ class LoopSettings:
     goal_tolerance: float = 0.05
     time_scale: float = 1.0  # the robot drives its old route for the plan time times this while a plan runs
     horizon: float = 4.0  # prediction horizon, seconds, when prediction is on
-    # m/s: predicted clearance growth, for obstacles that change velocity.  Chosen on seeds 0-99 (crowd 0-99),
-    # --time-scale 0, with the turn term below (which keeps the drive until the next plan clear of where a mover
-    # could turn): 0 took bounce / random / crowd from 15.9 / 16.5 / 20.2 s to the goal at 0.02 to 16.1 / 15.8 /
-    # 19.5 s, collisions 0 / 0 / 1 both, a random timeout more (seed 57, which timed out at --time-scale 1 with
-    # 0.02 too); a 3 s horizon collided twice in random, a weight of 0.2 took 19.7 s in the crowd (README).
-    spread: float = 0.0
+    # m/s: predicted clearance growth, for obstacles that change velocity.  Chosen on seeds 0-99 (bounce and
+    # random, 4 s horizon): 0.02 arrived in all 200 episodes, 19.2 / 17.6 s to the goal; 0.05 in 198, 23.7 /
+    # 21.2 s; 0 collided once (README).
+    spread: float = 0.02
     time_budget: float = 0.0  # s: SEPSO's deadline off a map (PlannerConfig.time_budget_s; 0: AT alone)
     weight: float = PlannerConfig.prediction_weight  # α_p of the prediction penalty, metres
     # s: a predicted contact this soon counts twice (PlannerConfig.prediction_near_s).  Chosen on seeds 0-99

@@ -209,7 +209,7 @@ def test_the_command_line_sets_the_prediction_and_the_time_budget_of_sepso():
 
 def test_each_world_keeps_its_own_spread_and_turn_speed_unless_the_command_line_sets_them():
     defaults = closed_loop.parse_args([])
-    assert closed_loop.world_settings("random", defaults).spread == 0.0
+    assert closed_loop.world_settings("random", defaults).spread == 0.02
     assert closed_loop.world_settings("depot", defaults).spread == 0.05
     assert closed_loop.world_settings("random", defaults).turn_speed == 0.1  # two thirds of the fastest mover
     assert closed_loop.world_settings("depot", defaults).turn_speed == 0.33
