@@ -24,7 +24,8 @@ The robot's recoveries for a frame without a collision-free plan, in the
 spirit of Nav2's: an occupied goal sends it to the free point nearest the
 goal (a staging point, planned to like the goal); a start inside the
 inflated margin backs it straight away from the nearest obstacle;
-otherwise it keeps what is left of its last plan.
+otherwise it keeps what is left of its last plan, unless an obstacle it sees now
+lies on it: then it waits where it is.
 """
 
 from __future__ import annotations
@@ -34,7 +35,7 @@ import sys
 from dataclasses import dataclass, replace
 
 import numpy as np
-from shapely.geometry import Point, Polygon
+from shapely.geometry import LineString, Point, Polygon
 from shapely.ops import nearest_points
 
 from sepso_planner.demo.shapely_check import occupied_cells
@@ -198,7 +199,21 @@ def next_route(planner, scene: Scene, robot, goal, route, s: LoopSettings, walls
                 return detour.waypoints, False, ms
     if result.status == PlanStatus.START_IN_COLLISION:
         return backing_off(scene, robot, s.speed * s.dt, walls), False, ms
-    return route, False, ms
+    return held_route(scene, robot, route), False, ms
+
+
+def held_route(scene: Scene, robot: np.ndarray, route: np.ndarray) -> np.ndarray:
+    """What is left of the last plan ``(K, 2)`` while the obstacles seen now leave it clear; else stand at ``robot``.
+
+    A controller does not drive a path its costmap shows blocked (Nav2's
+    follow-path fails and the robot waits): the route is kept only if it is
+    more than the planning radius (robot and margin) from every obstacle of
+    ``scene``.  The walls are left out: the plan was made clear of them.
+    """
+    line = LineString(route) if len(route) > 1 else Point(*route[0])
+    if all(line.distance(shape) > scene.robot_radius for shape in obstacle_shapes(scene)):
+        return route
+    return robot[None]
 
 
 def obstacle_shapes(scene: Scene, walls=None) -> list:

@@ -186,6 +186,22 @@ def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
     np.testing.assert_allclose(route, [[2.05, 1.5], [2.20, 1.5]])
 
 
+def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_sees_blocks_it():
+    from types import SimpleNamespace
+
+    failing = SimpleNamespace(plan=lambda *_: SimpleNamespace(collision_free=False, elapsed_s=0.002,
+                                                              status=PlanStatus.NO_COLLISION_FREE_PATH))
+    robot, s = np.array([0.5, 0.5]), closed_loop.LoopSettings()
+    clear = np.array([robot, [0.5, 3.5], [3.5, 3.5]])  # up the left side, past the square's 0.08 m inflation
+    through = np.array([robot, [3.5, 3.5]])  # the diagonal crosses the square
+    kept, planned, ms = closed_loop.next_route(failing, square_scene(), robot, np.array([3.5, 3.5]), clear, s)
+    assert kept is clear and not planned and ms == pytest.approx(2.0)
+    stand, _, _ = closed_loop.next_route(failing, square_scene(), robot, np.array([3.5, 3.5]), through, s)
+    np.testing.assert_array_equal(stand, [robot])  # waits where it is instead of driving into the box
+    grazing = np.array([robot, [0.95, 0.5], [0.95, 3.5]])  # 5 cm from the square: inside its 8 cm radius
+    np.testing.assert_array_equal(closed_loop.held_route(square_scene(), robot, grazing), [robot])
+
+
 def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
     planner = closed_loop.make_planner("sepso_prediction", "cpu", False)
     assert planner.config.predicts and planner.config.robot_speed == closed_loop.LoopSettings.speed
