@@ -186,7 +186,7 @@ def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
     np.testing.assert_allclose(route, [[2.05, 1.5], [2.20, 1.5]])
 
 
-def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_sees_blocks_it():
+def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_sees_blocks_it_else_backs_off():
     from types import SimpleNamespace
 
     failing = SimpleNamespace(plan=lambda *_: SimpleNamespace(collision_free=False, elapsed_s=0.002,
@@ -196,10 +196,11 @@ def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_see
     through = np.array([robot, [3.5, 3.5]])  # the diagonal crosses the square
     kept, planned, ms = closed_loop.next_route(failing, square_scene(), robot, np.array([3.5, 3.5]), clear, s)
     assert kept is clear and not planned and ms == pytest.approx(2.0)
-    stand, _, _ = closed_loop.next_route(failing, square_scene(), robot, np.array([3.5, 3.5]), through, s)
-    np.testing.assert_array_equal(stand, [robot])  # waits where it is instead of driving into the box
+    back, _, _ = closed_loop.next_route(failing, square_scene(), robot, np.array([3.5, 3.5]), through, s)
+    np.testing.assert_allclose(back, [robot, robot - s.speed * s.dt / np.sqrt(2)])  # away from the box's corner
     grazing = np.array([robot, [0.95, 0.5], [0.95, 3.5]])  # 5 cm from the square: inside its 8 cm radius
-    np.testing.assert_array_equal(closed_loop.held_route(square_scene(), robot, grazing), [robot])
+    np.testing.assert_allclose(closed_loop.held_route(square_scene(), robot, grazing, 0.1),
+                               [robot, robot - 0.1 / np.sqrt(2)])
 
 
 def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
