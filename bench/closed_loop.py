@@ -199,24 +199,24 @@ def next_route(planner, scene: Scene, robot, goal, route, s: LoopSettings, walls
                 return detour.waypoints, False, ms
     if result.status == PlanStatus.START_IN_COLLISION:
         return backing_off(scene, robot, s.speed * s.dt, walls), False, ms
-    return held_route(scene, robot, route, s.speed * s.dt), False, ms
+    return held_route(scene, robot, route, s.speed * s.dt, walls), False, ms
 
 
-def held_route(scene: Scene, robot: np.ndarray, route: np.ndarray, step: float) -> np.ndarray:
+def held_route(scene: Scene, robot: np.ndarray, route: np.ndarray, step: float, walls=None) -> np.ndarray:
     """What is left of the last plan ``(K, 2)`` while the obstacles seen now leave it clear; else a step back.
 
     A controller does not drive a path its costmap shows blocked (Nav2's
     follow-path fails and a recovery runs): the route is kept only if it is
     more than the planning radius (robot and margin) from every obstacle of
-    ``scene``; otherwise the robot backs ``step`` away from the nearest one
-    (waiting where it was left a robot pinned at the area's edge to a mover,
-    held-out random seed 1135).  The walls are left out: the plan was made
-    clear of them.
+    ``scene``; otherwise the robot backs ``step`` away from the nearest
+    obstacle or wall, as from a start inside the margin (waiting where it was
+    left a robot pinned at the area's edge to a mover, held-out random seed
+    1135).  The walls do not block the route: the plan was made clear of them.
     """
     line = LineString(route) if len(route) > 1 else Point(*route[0])
     if all(line.distance(shape) > scene.robot_radius for shape in obstacle_shapes(scene)):
         return route
-    return backing_off(scene, robot, step)
+    return backing_off(scene, robot, step, walls)
 
 
 def obstacle_shapes(scene: Scene, walls=None) -> list:

@@ -189,6 +189,8 @@ def test_a_robot_inside_the_margin_backs_straight_away_from_the_obstacle():
 def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_sees_blocks_it_else_backs_off():
     from types import SimpleNamespace
 
+    from shapely.geometry import box
+
     failing = SimpleNamespace(plan=lambda *_: SimpleNamespace(collision_free=False, elapsed_s=0.002,
                                                               status=PlanStatus.NO_COLLISION_FREE_PATH))
     robot, s = np.array([0.5, 0.5]), closed_loop.LoopSettings()
@@ -201,6 +203,8 @@ def test_without_a_plan_the_robot_keeps_its_last_route_only_while_nothing_it_see
     grazing = np.array([robot, [0.95, 0.5], [0.95, 3.5]])  # 5 cm from the square: inside its 8 cm radius
     np.testing.assert_allclose(closed_loop.held_route(square_scene(), robot, grazing, 0.1),
                                [robot, robot - 0.1 / np.sqrt(2)])
+    wall = box(0.0, 0.0, 0.45, 4.0)  # on a map, a wall nearer than the box: it backs away from the wall
+    np.testing.assert_allclose(closed_loop.held_route(square_scene(), robot, grazing, 0.1, wall), [robot, [0.6, 0.5]])
 
 
 def test_with_prediction_the_closed_loop_planner_sees_moving_obstacles():
